@@ -1,0 +1,174 @@
+"""The ``stipple`` command: a thin layer that parses flags into a Style and a Camera, calls the
+Python API, and maps errors to exit codes.
+
+Exit codes: 0 success; 1 an internal error (a bug: please report it); 2 a usage error (bad flag
+or option value, unknown style); 3 bad input data (missing, unknown format, corrupt, empty or
+degenerate); 4 no usable OpenGL driver; 5 the output cannot be written.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+
+from . import __version__
+from .camera import camera_fields
+from .errors import StippleError, UsageError
+from .style import preset_description, preset_names, style_fields
+
+EXIT_CODES_HELP = ("Exit codes: 0 ok, 2 usage error, 3 bad input data, 4 no OpenGL driver, "
+                   "5 cannot write the output, 1 internal error.")
+
+
+def _field_options(fields: dict, skip: tuple[str, ...] = ()):
+    """click options generated from dataclass fields, so flags and Style never drift apart.
+
+    Every option defaults to None, meaning "as the style or preset says"."""
+    decorators = []
+    for name, f in fields.items():
+        if name in skip:
+            continue
+        meta = f.metadata
+        flag = meta.get("flag") or "--" + name.replace("_", "-")
+        default = f.default
+        shown = "" if default is None else (
+            ",".join(f"{v:g}" for v in default) if isinstance(default, tuple) and
+            all(isinstance(v, float) for v in default) else
+            "x".join(str(v) for v in default) if isinstance(default, tuple) else str(default))
+        help_text = meta["help"] + (f" [default: {shown}]" if shown and not meta["negatable"]
+                                    else "")
+        if meta.get("negatable"):
+            decorators.append(click.option(f"{flag}/--no-{flag[2:]}", name, default=None,
+                                           help=help_text))
+        else:
+            choices = getattr(meta["parse"], "choices", None)
+            metavar = "|".join(choices) if choices else meta["metavar"]
+            decorators.append(click.option(flag, name, default=None, metavar=metavar,
+                                           help=help_text))
+
+    def apply(func):
+        for decorator in reversed(decorators):
+            func = decorator(func)
+        return func
+    return apply
+
+
+def _overrides(values: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in values.items() if v is not None}
+
+
+def _dpi(value: str | None) -> float | None:
+    if value is None:
+        return None
+    try:
+        dpi = float(value)
+    except ValueError:
+        raise UsageError(f"--dpi must be a number, got {value!r}") from None
+    if not 1 <= dpi <= 100000:
+        raise UsageError(f"--dpi must be between 1 and 100000, got {value}")
+    return dpi
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]},
+             epilog=EXIT_CODES_HELP)
+@click.version_option(__version__, "--version", prog_name="stipple")
+def app():
+    """Draw 3D meshes and volumes as stipple illustrations."""
+
+
+@app.command("render", epilog=EXIT_CODES_HELP)
+@click.argument("mesh", type=click.Path(path_type=Path, dir_okay=False))
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True,
+              help="output image, .png or .tif/.tiff")
+@click.option("--style", "style_name", default=None, metavar="NAME|FILE",
+              help=f"preset ({', '.join(preset_names())}) or a .toml/.json style file "
+                   "[default: stipple]")
+@click.option("--dpi", default=None, metavar="DPI",
+              help="print resolution: stored in the file, and turns mm lengths into pixels")
+@_field_options(style_fields())
+@_field_options(camera_fields())
+def render_command(mesh: Path, output: Path, style_name: str | None, dpi: str | None,
+                   **options: Any):
+    """Render a mesh file (OBJ, PLY, STL, OFF, glTF/GLB) as a stipple drawing."""
+    from .image import check_output_path
+    from .render import render
+
+    resolution = _dpi(dpi)
+    check_output_path(output)
+    image = render(mesh, style_name, dpi=resolution, **_overrides(options))
+    image.save(output, dpi=resolution)
+    click.echo(str(output))
+
+
+@app.command("demo", epilog=EXIT_CODES_HELP)
+@click.option("-o", "--output", "folder", type=click.Path(path_type=Path, file_okay=False),
+              default=Path("out"), show_default=True, help="folder for the pictures")
+@click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
+def demo_command(folder: Path, size: str):
+    """Render the built-in samples in every preset style."""
+    from .demo import run_demo
+
+    for path in run_demo(folder, size):
+        click.echo(str(path))
+
+
+@app.command("styles")
+def styles_command():
+    """List the preset styles."""
+    for name in preset_names():
+        click.echo(f"{name:12s} {preset_description(name)}")
+
+
+@app.command("bench")
+@click.option("--repeat", default=15, show_default=True, type=click.IntRange(3, 1000),
+              help="interleaved repetitions of every mode")
+@click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
+@click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
+              help="also write the JSON here")
+def bench_command(repeat: int, size: str, output: Path | None):
+    """Time the render modes (JSON with medians, spreads and ratios)."""
+    import json
+
+    from .bench import run_bench
+    from .image import write_atomically
+
+    report = run_bench(repeat=repeat, size=size, progress=sys.stderr.isatty())
+    text = json.dumps(report, indent=2)
+    if output is not None:
+        write_atomically(output, (text + "\n").encode())
+    click.echo(text)
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        app.main(args=argv, prog_name="stipple", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        return exc.exit_code
+    except click.exceptions.Abort:
+        click.echo("error: aborted", err=True)
+        return 130
+    except click.ClickException as exc:
+        # click's usage errors (unknown flag, missing argument) as one line, like ours
+        click.echo(f"error: {exc.format_message()}", err=True)
+        return 2 if isinstance(exc, click.UsageError) else exc.exit_code
+    except StippleError as exc:
+        click.echo(f"error: {exc}", err=True)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        click.echo("error: interrupted", err=True)
+        return 130
+    except MemoryError:
+        click.echo("error: out of memory", err=True)
+        return 1
+    return 0
+
+
+def run() -> None:
+    sys.exit(main())
+
+
+if __name__ == "__main__":
+    run()

@@ -1,0 +1,1 @@
+"""OpenGL plumbing: the headless context and the shader program loader."""

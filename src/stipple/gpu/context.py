@@ -1,0 +1,84 @@
+"""The one headless OpenGL context every pass renders with.
+
+stipple never opens a window: it asks EGL for a standalone context, which is Mesa's llvmpipe on a
+machine without a GPU and the vendor driver where there is one. The context is made once per
+process and shared, because creating one costs tens of milliseconds and every GPU object
+(programs, noise textures) is cached against it.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from ..errors import GPUError
+
+_context = None
+_caps = None
+
+REQUIRED_GL = 330
+
+
+@dataclass(frozen=True)
+class Capabilities:
+    renderer: str
+    version: str
+    version_code: int
+    max_texture_size: int
+    max_3d_texture_size: int
+    max_samples: int
+    max_renderbuffer_size: int
+    sample_shading: bool
+    timer_queries: bool
+
+    @property
+    def is_software(self) -> bool:
+        name = self.renderer.lower()
+        return any(word in name for word in ("llvmpipe", "softpipe", "swrast", "swiftshader"))
+
+
+def get_context():
+    """Return the shared moderngl context, creating it on first use.
+
+    Raises GPUError with a message that says what to install when EGL or OpenGL 3.3 is missing.
+    """
+    global _context
+    if _context is not None:
+        return _context
+    try:
+        import moderngl
+    except ImportError as exc:  # pragma: no cover - the package depends on moderngl
+        raise GPUError(f"moderngl is not installed ({exc})") from None
+    backend = os.environ.get("STIPPLE_GL_BACKEND", "egl")
+    try:
+        ctx = moderngl.create_standalone_context(backend=backend, require=REQUIRED_GL)
+    except Exception as exc:  # moderngl raises bare Exceptions from glcontext
+        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise GPUError(
+            f"no OpenGL {REQUIRED_GL // 100}.{REQUIRED_GL // 10 % 10} driver through {backend.upper()} "
+            f"({detail}); on Debian/Ubuntu install libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri"
+        ) from None
+    _context = ctx
+    return ctx
+
+
+def capabilities() -> Capabilities:
+    """What the driver can do, read once."""
+    global _caps
+    if _caps is not None:
+        return _caps
+    ctx = get_context()
+    info = ctx.info
+    exts = ctx.extensions
+    _caps = Capabilities(
+        renderer=str(info.get("GL_RENDERER", "unknown")),
+        version=str(info.get("GL_VERSION", "unknown")),
+        version_code=ctx.version_code,
+        max_texture_size=int(info.get("GL_MAX_TEXTURE_SIZE", 4096)),
+        max_3d_texture_size=int(info.get("GL_MAX_3D_TEXTURE_SIZE", 256)),
+        max_samples=int(info.get("GL_MAX_SAMPLES", 1)),
+        max_renderbuffer_size=int(info.get("GL_MAX_RENDERBUFFER_SIZE", 4096)),
+        sample_shading=ctx.version_code >= 400 or "GL_ARB_sample_shading" in exts,
+        timer_queries=ctx.version_code >= 330,
+    )
+    return _caps

@@ -1,0 +1,117 @@
+"""Shader loading: one preamble per target, ``#include`` resolved in one place, programs cached.
+
+Shader files under ``stipple/shaders`` carry no ``#version`` line. A file holds every stage of
+one program behind ``#if defined VERTEX_SHADER`` / ``FRAGMENT_SHADER`` guards, and pulls shared
+functions from ``shaders/lib`` with ``#include "lib/name.glsl"``. The same expansion feeds the
+Python renderer (desktop GLSL 3.30 core) and the web viewer (GLSL ES 3.00), so the two can never
+drift: ``python -m stipple.gpu.programs FILE --target webgl2 --stage fragment`` prints what the
+browser compiles.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+from importlib import resources
+from typing import Mapping
+
+from ..errors import GPUError
+
+PREAMBLES = {
+    "desktop": "#version 330 core\n",
+    "webgl2": (
+        "#version 300 es\n"
+        "precision highp float;\nprecision highp int;\n"
+        "precision highp sampler2D;\nprecision highp sampler3D;\n"
+    ),
+}
+
+STAGES = {"vertex": "VERTEX_SHADER", "fragment": "FRAGMENT_SHADER"}
+
+_INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$', re.MULTILINE)
+
+
+@lru_cache(maxsize=None)
+def read_source(name: str) -> str:
+    """The text of ``shaders/<name>``."""
+    path = resources.files("stipple").joinpath("shaders", *name.split("/"))
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise GPUError(f"shader file not found: {name}") from None
+
+
+def expand_includes(name: str) -> str:
+    """Source of ``name`` with every ``#include`` replaced by its file, each file at most once.
+
+    Include-once keeps shared libraries free of guard boilerplate; a file included from two
+    places lands where it is first needed.
+    """
+    seen: set[str] = set()
+
+    def expand(current: str) -> str:
+        if current in seen:
+            return ""
+        seen.add(current)
+        return _INCLUDE.sub(lambda m: expand(m.group(1)), read_source(current))
+
+    return expand(name)
+
+
+def build_source(name: str, stage: str, target: str = "desktop",
+                 defines: Mapping[str, object] | None = None) -> str:
+    """Complete source of one stage: preamble, stage and option defines, then the body."""
+    if stage not in STAGES:
+        raise ValueError(f"unknown shader stage {stage!r}")
+    lines = [PREAMBLES[target], f"#define {STAGES[stage]} 1\n"]
+    for key, value in sorted((defines or {}).items()):
+        if value is False or value is None:
+            continue
+        lines.append(f"#define {key} {1 if value is True else value}\n")
+    lines.append("#line 1\n")
+    lines.append(expand_includes(name))
+    return "".join(lines)
+
+
+_programs: dict = {}
+
+
+def program(ctx, name: str, defines: Mapping[str, object] | None = None):
+    """The compiled program for ``name`` with ``defines``, compiled once per context."""
+    key = (id(ctx), name, tuple(sorted((defines or {}).items())))
+    cached = _programs.get(key)
+    if cached is not None:
+        return cached
+    vertex = build_source(name, "vertex", "desktop", defines)
+    fragment = build_source(name, "fragment", "desktop", defines)
+    try:
+        prog = ctx.program(vertex_shader=vertex, fragment_shader=fragment)
+    except Exception as exc:
+        raise GPUError(f"shader {name} failed to compile: {str(exc).strip()}") from None
+    _programs[key] = prog
+    return prog
+
+
+def set_uniforms(prog, values: Mapping[str, object]) -> None:
+    """Set the uniforms the program really has; the compiler drops unused ones per variant."""
+    for key, value in values.items():
+        if key in prog:
+            prog[key].value = value
+
+
+def _main() -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(description="Print a stipple shader as a target compiles it.")
+    parser.add_argument("name", help="file under stipple/shaders, e.g. surface/surface.glsl")
+    parser.add_argument("--target", choices=sorted(PREAMBLES), default="webgl2")
+    parser.add_argument("--stage", choices=sorted(STAGES), default="fragment")
+    parser.add_argument("-D", dest="defines", action="append", default=[],
+                        help="NAME or NAME=VALUE, repeatable")
+    args = parser.parse_args()
+    defines = dict((d.split("=", 1) + ["1"])[:2] for d in args.defines)
+    print(build_source(args.name, args.stage, args.target, defines), end="")
+
+
+if __name__ == "__main__":
+    _main()

@@ -1,0 +1,187 @@
+"""Triangle meshes through trimesh: OBJ, PLY, STL, OFF, glTF/GLB (scenes are flattened).
+
+Whatever the file, the renderer gets a ``MeshData``: float32 positions scaled uniformly into the
+unit cube (the paper's object coordinates, which index the noise), unit normals, and triangles.
+"""
+
+from __future__ import annotations
+
+import io as _io
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+
+MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".gltf", ".glb")
+
+
+@dataclass(frozen=True)
+class MeshData:
+    positions: np.ndarray  # (V, 3) float32, in the unit cube, aspect kept
+    normals: np.ndarray    # (V, 3) float32, unit length
+    indices: np.ndarray    # (F, 3) uint32
+    centre: np.ndarray     # bounding sphere of the positions
+    radius: float
+    scale: float           # file units per unit-cube unit
+    source: str = ""
+
+    @property
+    def triangle_count(self) -> int:
+        return int(len(self.indices))
+
+
+def _trimesh():
+    import trimesh
+    return trimesh
+
+
+def load_mesh(source: Any, *, flat: bool = False) -> MeshData:
+    """A path, a ``trimesh.Trimesh`` / ``trimesh.Scene``, a ``(vertices, faces)`` pair, or a
+    ``MeshData`` (returned as it is unless ``flat`` asks for face normals)."""
+    if isinstance(source, MeshData):
+        return source if not flat else _flatten(source)
+    trimesh = _trimesh()
+    if isinstance(source, (str, Path)):
+        mesh = _read(Path(source))
+        where = str(source)
+    elif isinstance(source, trimesh.Scene):
+        mesh = _concatenate_scene(source, "scene")
+        where = "scene"
+    elif isinstance(source, trimesh.Trimesh):
+        mesh, where = source, "mesh"
+    elif isinstance(source, (tuple, list)) and len(source) == 2:
+        return mesh_from_arrays(source[0], source[1], flat=flat)
+    else:
+        raise InputError(f"cannot render {type(source).__name__}: give a mesh file path, a "
+                         "trimesh.Trimesh or (vertices, faces) arrays")
+    return _to_mesh_data(np.asarray(mesh.vertices), np.asarray(mesh.faces), where, flat,
+                         source_mesh=mesh)
+
+
+def mesh_from_arrays(vertices: Any, faces: Any, *, flat: bool = False,
+                     source: str = "arrays") -> MeshData:
+    try:
+        vertices = np.asarray(vertices, dtype=np.float64)
+        faces = np.asarray(faces)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{source}: vertices and faces must be numeric arrays ({exc})") from None
+    if vertices.ndim != 2 or vertices.shape[1] != 3:
+        raise InputError(f"{source}: vertices must have shape (V, 3), got {vertices.shape}")
+    if faces.ndim != 2 or faces.shape[1] != 3 or (faces.size and faces.dtype.kind not in "iu"):
+        raise InputError(f"{source}: faces must be integer triangles of shape (F, 3), "
+                         f"got {faces.shape} {faces.dtype}")
+    if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
+        raise InputError(f"{source}: a face refers to a vertex that does not exist")
+    return _to_mesh_data(vertices, faces, source, flat)
+
+
+def _read(path: Path):
+    if not path.exists():
+        raise InputError(f"file not found: {path}")
+    if path.is_dir():
+        raise InputError(f"{path} is a folder, not a mesh file")
+    suffix = path.suffix.lower()
+    if suffix not in MESH_SUFFIXES:
+        raise InputError(f"unknown mesh format {suffix or '(no suffix)'!r} for {path} "
+                         f"(known: {' '.join(s[1:] for s in MESH_SUFFIXES)})")
+    trimesh = _trimesh()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            loaded = trimesh.load(str(path), force=None, process=False)
+    except Exception as exc:  # every reader raises its own kinds; all mean a broken file
+        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise InputError(f"cannot read {path}: corrupt or truncated {suffix[1:].upper()} "
+                         f"file ({detail})") from None
+    if isinstance(loaded, trimesh.Scene):
+        return _concatenate_scene(loaded, str(path))
+    if not isinstance(loaded, trimesh.Trimesh):
+        raise InputError(f"{path} holds no triangles (a {type(loaded).__name__})")
+    return loaded
+
+
+def _concatenate_scene(scene, where: str):
+    """Bake every node's transform and merge, so a glTF scene renders as it is laid out."""
+    trimesh = _trimesh()
+    meshes = [g for g in scene.dump() if isinstance(g, trimesh.Trimesh) and len(g.faces)]
+    if not meshes:
+        raise InputError(f"{where} holds no triangle meshes")
+    return trimesh.util.concatenate(meshes)
+
+
+def _to_mesh_data(vertices: np.ndarray, faces: np.ndarray, where: str, flat: bool,
+                  source_mesh=None) -> MeshData:
+    if len(vertices) == 0 or len(faces) == 0:
+        raise InputError(f"{where}: the mesh is empty (no triangles)")
+    if not np.isfinite(vertices).all():
+        bad = int((~np.isfinite(vertices)).any(axis=1).sum())
+        raise InputError(f"{where}: {bad} vertices have NaN or infinite coordinates")
+    used = vertices[np.unique(faces)]
+    lo, hi = used.min(axis=0), used.max(axis=0)
+    extent = float((hi - lo).max())
+    if not extent > 0:
+        raise InputError(f"{where}: the mesh is degenerate (all its vertices are one point)")
+
+    trimesh = _trimesh()
+    # Merging duplicate corners (STL stores every triangle on its own) gives smooth normals;
+    # trimesh keeps normals a file provides and computes angle-weighted ones otherwise.
+    mesh = source_mesh if source_mesh is not None else trimesh.Trimesh(vertices, faces,
+                                                                       process=False)
+    mesh = trimesh.Trimesh(mesh.vertices, mesh.faces, process=True, validate=False,
+                           vertex_normals=_file_normals(mesh))
+    areas = mesh.area_faces
+    if not len(mesh.faces) or not (areas > 0).any():
+        raise InputError(f"{where}: the mesh is degenerate (its triangles have no area)")
+    unit_positions = (np.asarray(mesh.vertices) - lo) / extent
+    normals = np.asarray(mesh.vertex_normals, dtype=np.float64)
+    indices = np.asarray(mesh.faces, dtype=np.uint32)
+    centre, radius = _bounding_sphere(unit_positions)
+    data = MeshData(unit_positions.astype(np.float32), _unit(normals), indices, centre, radius,
+                    extent, where)
+    return _flatten(data, np.asarray(mesh.face_normals)) if flat else data
+
+
+def _file_normals(mesh):
+    cached = getattr(mesh, "_cache", None)
+    if cached is not None and "vertex_normals" in getattr(cached, "cache", {}):
+        normals = np.asarray(mesh.vertex_normals)
+        if normals.shape == mesh.vertices.shape and np.isfinite(normals).all():
+            return normals
+    return None
+
+
+def _unit(vectors: np.ndarray) -> np.ndarray:
+    length = np.linalg.norm(vectors, axis=1, keepdims=True)
+    return (vectors / np.where(length > 0, length, 1.0)).astype(np.float32)
+
+
+def _bounding_sphere(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """A tight sphere about the box centre: tighter than half the box diagonal, and stable."""
+    centre = (points.min(axis=0) + points.max(axis=0)) / 2
+    radius = float(np.sqrt(((points - centre) ** 2).sum(axis=1).max()))
+    return centre.astype(np.float64), max(radius, 1e-6)
+
+
+def _flatten(data: MeshData, face_normals: np.ndarray | None = None) -> MeshData:
+    """Split every triangle's corners so each carries its face's normal (flat shading)."""
+    corners = data.positions[data.indices.reshape(-1)]
+    if face_normals is None:
+        tri = corners.reshape(-1, 3, 3).astype(np.float64)
+        face_normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    normals = np.repeat(_unit(np.asarray(face_normals, dtype=np.float64)), 3, axis=0)
+    indices = np.arange(len(corners), dtype=np.uint32).reshape(-1, 3)
+    return MeshData(corners, normals, indices, data.centre, data.radius, data.scale, data.source)
+
+
+def bunny() -> MeshData:
+    """The built-in Stanford bunny (see stipple/data/NOTICE.md)."""
+    from importlib import resources
+    raw = resources.files("stipple").joinpath("data", "bunny.npz").read_bytes()
+    with np.load(_io.BytesIO(raw)) as archive:
+        vertices = archive["vertices"].astype(np.float64)
+        faces = archive["faces"].astype(np.int64)
+    return mesh_from_arrays(vertices, faces, source="built-in bunny")

@@ -1,0 +1,39 @@
+"""The G-buffer of paper section 4: stippled colour, camera-space normal and depth of one view,
+in one framebuffer with several targets, written by one draw."""
+
+from __future__ import annotations
+
+import moderngl
+
+
+class GBuffer:
+    """Colour (RGBA8: paper brightness and coverage), normal (RGBA16F), depth (32-bit float)."""
+
+    def __init__(self, ctx, size: tuple[int, int], *, normals: bool = True):
+        self.ctx = ctx
+        self.size = size
+        self.colour = ctx.texture(size, 4, dtype="f1")
+        self.colour.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.normal = None
+        if normals:
+            self.normal = ctx.texture(size, 4, dtype="f2")
+            self.normal.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.depth = ctx.depth_texture(size)
+        # texelFetch of a depth texture needs comparison off
+        self.depth.compare_func = ""
+        self.depth.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        attachments = [self.colour] + ([self.normal] if self.normal is not None else [])
+        self.framebuffer = ctx.framebuffer(color_attachments=attachments,
+                                           depth_attachment=self.depth)
+
+    def clear(self) -> None:
+        self.framebuffer.use()
+        # Background: white paper with zero coverage.
+        # (moderngl clears every colour target with the same value; a normal's alpha of 0
+        # marks background for the edge pass.)
+        self.framebuffer.clear(1.0, 1.0, 1.0, 0.0, depth=1.0)
+
+    def release(self) -> None:
+        for obj in (self.framebuffer, self.colour, self.normal, self.depth):
+            if obj is not None:
+                obj.release()

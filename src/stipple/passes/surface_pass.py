@@ -1,0 +1,87 @@
+"""Surface pass: reads a mesh, the solid noise and the lighting; writes the G-buffer.
+
+One draw of the mesh carries out the whole of paper sections 3.1-3.3 in its fragment shader
+(shaders/surface/surface.glsl): light, sample the noise at the object position, stipple test.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..camera import Framing
+from ..gpu.programs import program, set_uniforms
+from ..io.mesh import MeshData
+from ..noise import noise_textures
+from ..style import Style
+from .gbuffer import GBuffer
+
+NOISE_UNIT = 0
+NOISE_CDF_UNIT = 1
+
+
+def style_defines(style: Style) -> dict[str, object]:
+    """Compile-time switches for a style, shared by every pass that shades and stipples."""
+    return {
+        "GAMMA_LIGHTING": style.lighting == "gamma",
+        "NOISE_LINEAR": style.noise_filter == "linear",
+        "TONE_PLAIN": style.tone == "plain",
+        "TONE_THREE": style.tone == "three-tone",
+        "VERTEX_SHADING": style.shading == "vertex",
+    }
+
+
+def lighting_uniforms(style: Style) -> dict[str, object]:
+    light = np.asarray(style.light, dtype=np.float64)
+    norm = np.linalg.norm(light)
+    light = light / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
+    return {"u_light_dir": tuple(light), "u_ambient": style.ambient,
+            "u_diffuse": style.diffuse, "u_gamma": style.gamma}
+
+
+def bind_noise(ctx, prog, style: Style, noise_scale: float) -> None:
+    """Bind the style's noise texture (and the CDF table for linear filtering) to ``prog``."""
+    noise, cdf = noise_textures(ctx, style.noise_res, style.seed,
+                                style.noise_filter == "linear")
+    noise.use(NOISE_UNIT)
+    values = {"t_noise": NOISE_UNIT, "u_noise_scale": noise_scale}
+    if cdf is not None:
+        cdf.use(NOISE_CDF_UNIT)
+        values.update(t_noise_cdf=NOISE_CDF_UNIT, u_noise_cdf_size=float(cdf.width))
+    set_uniforms(prog, values)
+
+
+class SurfacePass:
+    shader = "surface/surface.glsl"
+
+    def __init__(self, ctx, mesh: MeshData, style: Style):
+        self.ctx = ctx
+        self.style = style
+        self.program = program(ctx, self.shader, style_defines(style))
+        self.vbo = ctx.buffer(np.hstack([mesh.positions, mesh.normals]).astype("f4").tobytes())
+        self.ibo = ctx.buffer(mesh.indices.astype("u4").tobytes())
+        self.vao = ctx.vertex_array(self.program, [(self.vbo, "3f 3f", "a_position", "a_normal")],
+                                    index_buffer=self.ibo, index_element_size=4)
+
+    def render(self, target: GBuffer, framing: Framing, noise_scale: float) -> None:
+        import moderngl
+
+        ctx = self.ctx
+        target.clear()
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.disable(moderngl.CULL_FACE)
+        ctx.disable(moderngl.BLEND)
+        model_view = framing.model_view
+        normal_matrix = np.linalg.inv(model_view[:3, :3]).T
+        set_uniforms(self.program, {
+            # moderngl takes matrices column-major
+            "u_model_view": tuple(model_view.T.flatten()),
+            "u_projection": tuple(framing.projection.T.flatten()),
+            "u_normal_matrix": tuple(normal_matrix.T.flatten()),
+            **lighting_uniforms(self.style),
+        })
+        bind_noise(ctx, self.program, self.style, noise_scale)
+        self.vao.render()
+
+    def release(self) -> None:
+        for obj in (self.vao, self.vbo, self.ibo):
+            obj.release()

@@ -1,0 +1,52 @@
+// Surface pass: shades a triangle mesh, carves the stipple pattern out of the solid noise and
+// writes the G-buffer the post passes read (paper section 4): colour, camera-space normal, depth.
+
+#include "lib/lighting.glsl"
+#include "lib/noise.glsl"
+#include "lib/stipple.glsl"
+
+uniform mat4 u_model_view;
+uniform mat4 u_projection;
+uniform mat3 u_normal_matrix;
+
+#if defined VERTEX_SHADER
+layout(location = 0) in vec3 a_position;  // object position in the unit cube
+layout(location = 1) in vec3 a_normal;
+
+out vec3 v_object_pos;
+out vec3 v_normal;
+out float v_shade;
+
+void main() {
+    v_object_pos = a_position;
+    v_normal = u_normal_matrix * a_normal;
+    // Gouraud shading: lit once per vertex; only used when VERTEX_SHADING is defined.
+    v_shade = illumination(v_normal);
+    gl_Position = u_projection * (u_model_view * vec4(a_position, 1.0));
+}
+#endif
+
+#if defined FRAGMENT_SHADER
+in vec3 v_object_pos;
+in vec3 v_normal;
+in float v_shade;
+
+layout(location = 0) out vec4 o_colour;
+layout(location = 1) out vec4 o_normal;
+
+void main() {
+    vec3 normal = normalize(v_normal);
+    // Open meshes show their inside; light it as if it faced us.
+    if (!gl_FrontFacing) {
+        normal = -normal;
+    }
+#if defined VERTEX_SHADING
+    float shade = v_shade;
+#else
+    float shade = illumination(normal);
+#endif
+    float paper = tone_test(solid_noise(v_object_pos), shade);
+    o_colour = vec4(vec3(paper), 1.0);
+    o_normal = vec4(normal, 1.0);
+}
+#endif

@@ -1,0 +1,249 @@
+"""The look of a drawing: one ``Style`` dataclass, the single source of truth for every parameter.
+
+The CLI builds its flags from these fields (name, help text, parser), the presets in
+``stipple/presets`` are TOML files of the same fields, and the viewer reads the same names, so a
+parameter is defined once, here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Callable
+
+from .errors import UsageError
+from .noise import NOISE_RES_RANGE
+
+
+# -- value parsers shared by the CLI and the style files -------------------------------------
+
+def parse_vector(text: Any, n: int, what: str) -> tuple[float, ...]:
+    """``"x,y,z"`` (or a sequence) to a tuple of ``n`` finite floats."""
+    if isinstance(text, str):
+        parts = [p.strip() for p in text.split(",")]
+    elif isinstance(text, (list, tuple)):
+        parts = list(text)
+    else:
+        raise UsageError(f"{what} must be {n} comma-separated numbers, got {text!r}")
+    try:
+        values = tuple(float(p) for p in parts)
+    except (TypeError, ValueError):
+        raise UsageError(f"{what} must be {n} comma-separated numbers, got {text!r}") from None
+    if len(values) != n or not all(math.isfinite(v) for v in values):
+        raise UsageError(f"{what} must be {n} comma-separated finite numbers, got {text!r}")
+    return values
+
+
+def parse_choice(choices: tuple[str, ...]) -> Callable[[Any, str], str]:
+    def parse(value: Any, what: str) -> str:
+        if value not in choices:
+            raise UsageError(f"{what} must be one of {', '.join(choices)}, got {value!r}")
+        return value
+    parse.choices = choices
+    return parse
+
+
+def parse_number(kind: type, lo: float | None = None, hi: float | None = None,
+                 lo_open: bool = False) -> Callable[[Any, str], Any]:
+    def parse(value: Any, what: str):
+        if isinstance(value, bool):
+            raise UsageError(f"{what} must be a number, got {value!r}")
+        try:
+            number = kind(value) if kind is float else int(str(value), 10)
+        except (TypeError, ValueError):
+            raise UsageError(f"{what} must be {'an integer' if kind is int else 'a number'}, "
+                             f"got {value!r}") from None
+        if kind is float and not math.isfinite(number):
+            raise UsageError(f"{what} must be finite, got {value!r}")
+        if lo is not None and (number < lo or (lo_open and number == lo)):
+            raise UsageError(f"{what} must be {'>' if lo_open else '>='} {lo:g}, got {value}")
+        if hi is not None and number > hi:
+            raise UsageError(f"{what} must be <= {hi:g}, got {value}")
+        return number
+    return parse
+
+
+def parse_bool(value: Any, what: str) -> bool:
+    if isinstance(value, bool):
+        return value
+    raise UsageError(f"{what} must be true or false, got {value!r}")
+
+
+_LENGTH = re.compile(r"^\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*(px|mm|in)?\s*$")
+
+
+def parse_length(value: Any, what: str) -> float | str:
+    """A length in output pixels (``1.5``, ``"1.5px"``) or in print units (``"0.2mm"``,
+    ``"0.01in"``), which need a DPI to become pixels."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        text = repr(float(value))
+    elif isinstance(value, str):
+        text = value
+    else:
+        raise UsageError(f"{what} must be a length such as 1.5, 1.5px or 0.2mm, got {value!r}")
+    match = _LENGTH.match(text)
+    if not match or float(match.group(1)) <= 0:
+        raise UsageError(f"{what} must be a positive length such as 1.5, 1.5px or 0.2mm, "
+                         f"got {value!r}")
+    number, unit = float(match.group(1)), match.group(2) or "px"
+    return number if unit == "px" else f"{match.group(1)}{unit}"
+
+
+def length_to_pixels(value: float | str, dpi: float | None, what: str) -> float:
+    if isinstance(value, (int, float)):
+        return float(value)
+    number, unit = float(value[:-2]), value[-2:]
+    if dpi is None:
+        raise UsageError(f"{what} {value} is in print units: give --dpi to turn it into pixels")
+    return number / 25.4 * dpi if unit == "mm" else number * dpi
+
+
+def _opt(default: Any, parse: Callable[[Any, str], Any], help: str, metavar: str = "",
+         flag: str | None = None, negatable: bool = False):
+    """A Style field with what the CLI needs to expose it."""
+    return field(default=default, metadata={
+        "parse": parse, "help": help, "metavar": metavar, "flag": flag, "negatable": negatable})
+
+
+TONES = ("stipple", "three-tone", "plain")
+LIGHTING_MODELS = ("linear", "gamma")
+SHADING = ("fragment", "vertex")
+NOISE_FILTERS = ("nearest", "linear")
+
+
+@dataclass(frozen=True)
+class Style:
+    """Every parameter of the look. Defaults are the bare method of paper section 3.1."""
+
+    tone: str = _opt("stipple", parse_choice(TONES),
+                     "stipple: black dots; three-tone: paper, grey and ink; plain: the continuous "
+                     "shade, unstippled", "MODE")
+    lighting: str = _opt("linear", parse_choice(LIGHTING_MODELS),
+                         "linear: I = a + max(L.N,0) d; gamma: I = a + ((L.N+1)/2)^alpha d",
+                         "MODEL")
+    gamma: float = _opt(1.0, parse_number(float, 0.0, 20.0, lo_open=True),
+                        "alpha of the gamma lighting model (giving it selects that model)",
+                        "ALPHA")
+    ambient: float = _opt(0.1, parse_number(float, 0.0, 1.0), "ambient product a", "A")
+    diffuse: float = _opt(0.9, parse_number(float, 0.0, 1.0), "diffuse product d", "D")
+    light: tuple[float, float, float] = _opt(
+        (-1.0, 1.0, 1.0), lambda v, w: parse_vector(v, 3, w),
+        "direction toward the light in camera space (x right, y up, z toward the viewer)",
+        "X,Y,Z")
+    shading: str = _opt("fragment", parse_choice(SHADING),
+                        "evaluate lighting per fragment or per vertex (Gouraud)", "WHERE")
+    flat: bool = _opt(False, parse_bool, "shade with face normals instead of smooth ones",
+                      negatable=True)
+    noise_res: int = _opt(128, parse_number(int, *NOISE_RES_RANGE),
+                          "noise texture resolution N (N^3 texels, 8..256)", "N")
+    noise_filter: str = _opt("nearest", parse_choice(NOISE_FILTERS),
+                             "noise texture filtering", "FILTER")
+    noise_scale: float | None = _opt(None, parse_number(float, 0.0, 1e6, lo_open=True),
+                                     "texels across the object; overrides --dot-size", "TEXELS")
+    dot_size: float | str = _opt(1.5, parse_length,
+                                 "size of one noise texel on screen at the default framing, in "
+                                 "pixels or with a unit (0.2mm, needs --dpi)", "LENGTH")
+    seed: int = _opt(0, parse_number(int, 0, 2**32 - 1), "noise seed", "SEED")
+    transparent: bool = _opt(False, parse_bool, "transparent background instead of white paper",
+                             negatable=True)
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if value is None and f.default is None:
+                continue
+            parsed = f.metadata["parse"](value, option_name(f.name))
+            object.__setattr__(self, f.name, parsed)
+
+    def replace(self, **changes: Any) -> "Style":
+        """A copy with some fields changed; ``gamma`` alone also selects the gamma model."""
+        unknown = sorted(set(changes) - set(style_fields()))
+        if unknown:
+            raise UsageError(f"unknown style parameter {unknown[0]!r}")
+        if "gamma" in changes and "lighting" not in changes:
+            changes["lighting"] = "gamma"
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
+
+
+def style_fields() -> dict[str, dataclasses.Field]:
+    return {f.name: f for f in dataclasses.fields(Style)}
+
+
+def option_name(field_name: str) -> str:
+    return "--" + field_name.replace("_", "-")
+
+
+# -- presets and style files -----------------------------------------------------------------
+
+def preset_names() -> list[str]:
+    folder = resources.files("stipple").joinpath("presets")
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def _style_from_mapping(data: Any, where: str) -> Style:
+    if not isinstance(data, dict):
+        raise UsageError(f"{where}: a style file must hold a table of parameters")
+    data = {str(k).replace("-", "_"): v for k, v in data.items()}
+    data.pop("description", None)
+    known = style_fields()
+    for key in data:
+        if key not in known:
+            raise UsageError(f"{where}: unknown style parameter {key!r} "
+                             f"(known: {', '.join(sorted(known))})")
+    if "gamma" in data and "lighting" not in data:
+        data["lighting"] = "gamma"
+    try:
+        return Style(**data)
+    except UsageError as exc:
+        raise UsageError(f"{where}: {exc}") from None
+
+
+def looks_like_path(name: str) -> bool:
+    return "/" in name or "\\" in name or name.endswith((".toml", ".json"))
+
+
+def load_style(name_or_path: str | Path | Style | None) -> Style:
+    """A preset by name, a TOML/JSON style file by path, or a Style as it is."""
+    if name_or_path is None:
+        return Style()
+    if isinstance(name_or_path, Style):
+        return name_or_path
+    text = str(name_or_path)
+    if isinstance(name_or_path, Path) or looks_like_path(text):
+        path = Path(text)
+        try:
+            raw = path.read_bytes()
+        except FileNotFoundError:
+            raise UsageError(f"style file not found: {path}") from None
+        except OSError as exc:
+            raise UsageError(f"cannot read style file {path}: {exc.strerror}") from None
+        try:
+            if path.suffix == ".json":
+                data = json.loads(raw.decode("utf-8"))
+            else:
+                data = tomllib.loads(raw.decode("utf-8"))
+        except (ValueError, UnicodeDecodeError) as exc:
+            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise UsageError(f"malformed style file {path}: {first}") from None
+        return _style_from_mapping(data, str(path))
+    if text not in preset_names():
+        raise UsageError(f"unknown style {text!r} (presets: {', '.join(preset_names())}; "
+                         "or give a path to a .toml or .json file)")
+    data = tomllib.loads(resources.files("stipple").joinpath("presets", f"{text}.toml")
+                         .read_text(encoding="utf-8"))
+    return _style_from_mapping(data, f"preset {text}")
+
+
+def preset_description(name: str) -> str:
+    data = tomllib.loads(resources.files("stipple").joinpath("presets", f"{name}.toml")
+                         .read_text(encoding="utf-8"))
+    return str(data.get("description", ""))
