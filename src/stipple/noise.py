@@ -1,8 +1,9 @@
 """Solid noise textures (paper section 3.1-3.2): seeded, cached, uploaded once per context.
 
-The texture holds independent uniform values in (0, 1). Each is stored as a half float, which
-keeps 11 bits of mantissa: the stipple test's ink fraction stays within 1/2000 of exact, at half
-the memory and bandwidth of 32-bit floats.
+The texture holds independent uniform values in (0, 1), quantised to 256 levels (k + 0.5) / 256
+and stored as 8-bit texels: the stipple test's ink fraction stays within 1/512 of exact, and
+an 8-bit fetch is the cheapest a software rasteriser does. The shader maps the fetched k / 255
+back to (k + 0.5) / 256 (``lib/noise.glsl``).
 """
 
 from __future__ import annotations
@@ -11,19 +12,23 @@ from functools import lru_cache
 
 import numpy as np
 
+LEVELS = 256
 NOISE_RES_RANGE = (8, 256)
 CDF_SIZE = 1024
 
 
 @lru_cache(maxsize=4)
-def white_noise(res: int, seed: int) -> np.ndarray:
-    """An ``res``³ float32 array of uniform values strictly inside (0, 1), indexed [z, y, x]."""
+def noise_levels(res: int, seed: int) -> np.ndarray:
+    """An ``res``³ uint8 array of independent uniform levels 0..255, indexed [z, y, x]."""
     rng = np.random.default_rng([seed, res])
-    # Centring the draws on a fine grid keeps 0 and 1 out: a shade of exactly 1 is all paper,
-    # exactly 0 all ink.
-    steps = 1 << 20
-    values = (rng.integers(0, steps, size=(res, res, res), dtype=np.int64) + 0.5) / steps
-    return values.astype(np.float32)
+    return rng.integers(0, LEVELS, size=(res, res, res), dtype=np.uint8)
+
+
+@lru_cache(maxsize=4)
+def white_noise(res: int, seed: int) -> np.ndarray:
+    """The noise values the shader sees, (k + 0.5) / 256, as float32 [z, y, x]: strictly inside
+    (0, 1), so a shade of exactly 1 is all paper and exactly 0 all ink."""
+    return ((noise_levels(res, seed).astype(np.float32) + 0.5) / LEVELS).astype(np.float32)
 
 
 def trilinear_sample(volume: np.ndarray, coords: np.ndarray) -> np.ndarray:
@@ -76,8 +81,7 @@ def noise_textures(ctx, res: int, seed: int, linear: bool):
     key = (id(ctx), res, seed)
     tex = _textures.get(key)
     if tex is None:
-        data = white_noise(res, seed).astype(np.float16)
-        tex = ctx.texture3d((res, res, res), 1, data.tobytes(), dtype="f2")
+        tex = ctx.texture3d((res, res, res), 1, noise_levels(res, seed).tobytes(), dtype="f1")
         tex.repeat_x = tex.repeat_y = tex.repeat_z = True
         _textures[key] = tex
     tex.filter = (moderngl.LINEAR, moderngl.LINEAR) if linear else (moderngl.NEAREST, moderngl.NEAREST)

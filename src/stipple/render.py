@@ -60,29 +60,41 @@ def noise_scale_for(style: Style, pixels_per_unit: float, dpi: float | None) -> 
     return texels_per_unit / style.noise_res
 
 
-class SurfaceRenderer:
-    """The GPU objects of one mesh, style and camera; ``draw`` renders, ``read`` reads back."""
+class Renderer:
+    """One view of one scene: a scene pass fills the G-buffer, post passes finish the picture.
 
-    def __init__(self, mesh: MeshData, style: Style, camera: Camera, dpi: float | None = None):
+    Subclasses (surfaces here, volumes in ``stipple.volume``) provide ``scene_pass`` and the
+    bounding sphere; everything after the G-buffer (silhouettes, anti-aliasing resolve,
+    read-back) is shared, so both kinds of scene get the same look.
+    """
+
+    def __init__(self, style: Style, camera: Camera, centre: np.ndarray, radius: float,
+                 dpi: float | None = None):
         self.ctx = get_context()
         check_size(camera.size)
-        if style.flat:
-            mesh = load_mesh(mesh, flat=True)
-        self.mesh, self.style, self.camera, self.dpi = mesh, style, camera, dpi
-        self.framing = frame(camera, mesh.centre, mesh.radius)
+        self.style, self.camera, self.dpi = style, camera, dpi
+        self.framing = frame(camera, centre, radius)
         self.noise_scale = noise_scale_for(style, self.framing.pixels_per_unit, dpi)
         self.gbuffer = GBuffer(self.ctx, camera.size)
-        self.surface = SurfacePass(self.ctx, mesh, style)
+
+    def scene_pass(self):
+        raise NotImplementedError
 
     def draw(self) -> None:
-        self.surface.render(self.gbuffer, self.framing, self.noise_scale)
+        """Run every pass; the picture stays on the GPU until ``read``."""
+        self.scene_pass().render(self.gbuffer, self.framing, self.noise_scale)
+
+    def output_texture(self):
+        """The RGBA8 texture holding the finished picture (paper brightness, coverage)."""
+        return self.gbuffer.colour
 
     def finish(self) -> None:
         self.ctx.finish()
 
     def read(self) -> StippleImage:
-        width, height = self.camera.size
-        raw = self.gbuffer.framebuffer.read(components=4, attachment=0, alignment=1)
+        texture = self.output_texture()
+        width, height = texture.size
+        raw = texture.read(alignment=1)
         rgba = np.frombuffer(raw, dtype=np.uint8).reshape(height, width, 4)[::-1]
         grey = rgba[..., 0]
         if self.style.transparent:
@@ -90,8 +102,25 @@ class SurfaceRenderer:
         return StippleImage(grey, self.dpi)
 
     def release(self) -> None:
-        self.surface.release()
         self.gbuffer.release()
+
+
+class SurfaceRenderer(Renderer):
+    """A triangle mesh drawn by the surface pass."""
+
+    def __init__(self, mesh: MeshData, style: Style, camera: Camera, dpi: float | None = None):
+        if style.flat:
+            mesh = load_mesh(mesh, flat=True)
+        super().__init__(style, camera, mesh.centre, mesh.radius, dpi)
+        self.mesh = mesh
+        self.surface = SurfacePass(self.ctx, mesh, style)
+
+    def scene_pass(self):
+        return self.surface
+
+    def release(self) -> None:
+        self.surface.release()
+        super().release()
 
 
 def render(mesh: Any, style: Style | str | None = None, camera: Camera | None = None, *,

@@ -17,7 +17,8 @@ vec3 noise_coord(vec3 object_pos) {
 }
 
 float solid_noise_at(vec3 coord) {
-    float value = texture(t_noise, coord).r;
+    // 8-bit texel k reads as k / 255; the noise value it stands for is (k + 0.5) / 256.
+    float value = texture(t_noise, coord).r * (255.0 / 256.0) + (0.5 / 256.0);
 #if defined NOISE_LINEAR
     float u = (value * (u_noise_cdf_size - 1.0) + 0.5) / u_noise_cdf_size;
     value = texture(t_noise_cdf, vec2(u, 0.5)).r;

@@ -27,3 +27,12 @@ float tone_test(float noise, float shade) {
     return stipple_test(noise, shade);
 #endif
 }
+
+#include "lib/noise.glsl"
+
+// What every stippled surface point gets, whatever drew it (mesh or volume ray): paper
+// brightness at object position ``object_pos`` with camera-space ``normal`` and ``shade``.
+// Anti-aliasing modes extend this one function, so every pass gets them.
+float stippled_paper(vec3 object_pos, vec3 normal, float shade) {
+    return tone_test(solid_noise(object_pos), shade);
+}

@@ -2,7 +2,6 @@
 // writes the G-buffer the post passes read (paper section 4): colour, camera-space normal, depth.
 
 #include "lib/lighting.glsl"
-#include "lib/noise.glsl"
 #include "lib/stipple.glsl"
 
 uniform mat4 u_model_view;
@@ -45,7 +44,7 @@ void main() {
 #else
     float shade = illumination(normal);
 #endif
-    float paper = tone_test(solid_noise(v_object_pos), shade);
+    float paper = stippled_paper(v_object_pos, normal, shade);
     o_colour = vec4(vec3(paper), 1.0);
     o_normal = vec4(normal, 1.0);
 }
