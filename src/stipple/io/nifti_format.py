@@ -1,0 +1,51 @@
+"""NIfTI-1/2 volumes (``.nii``, ``.nii.gz``), read with nibabel."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import nibabel
+import numpy as np
+
+from stipple.errors import InputError
+from stipple.io.volume import Volume, one_line
+
+# NIfTI world coordinates are RAS; flipping the first two axes gives DICOM's LPS.
+_RAS_TO_LPS = np.diag([-1.0, -1.0, 1.0, 1.0])
+
+
+def read_nifti(path: Path) -> Volume:
+    source = str(path)
+    try:
+        image = nibabel.load(source)
+        # dataobj keeps the stored dtype unless the header asks for scl_slope/scl_inter
+        # scaling, where nibabel returns floats; get_fdata() would always give float64.
+        data = np.asarray(image.dataobj)
+        affine = np.asarray(image.affine, dtype=np.float64)
+    except Exception as exc:  # nibabel, gzip and zlib raise many kinds for a bad file
+        raise InputError(f"{source}: cannot read NIfTI: {one_line(exc)}") from exc
+
+    # A single volume is often saved as [x, y, z, 1] (time or vector axis of length one).
+    while data.ndim > 3 and data.shape[-1] == 1:
+        data = data[..., 0]
+    if data.ndim == 4:
+        raise InputError(
+            f"{source}: a 4D NIfTI series of {data.shape[3]} volumes; stipple draws one 3D volume "
+            "(extract one, e.g. with fslroi)"
+        )
+    if data.ndim != 3:
+        return Volume(data=data, spacing=(1.0, 1.0, 1.0), source=source)
+
+    lps = _RAS_TO_LPS @ affine
+    axis_vectors = lps[:3, :3]
+    spacing = np.linalg.norm(axis_vectors, axis=0)
+    if np.any(spacing == 0):
+        raise InputError(f"{source}: the NIfTI affine has a zero-length voxel axis")
+    return Volume(
+        # nibabel indexes [x, y, z]; the transpose makes x the fastest axis in memory.
+        data=np.ascontiguousarray(data.transpose(2, 1, 0)),
+        spacing=tuple(spacing),  # type: ignore[arg-type]
+        origin=tuple(lps[:3, 3]),  # type: ignore[arg-type]
+        direction=axis_vectors / spacing,
+        source=source,
+    )
