@@ -1,0 +1,185 @@
+"""The command line: flags reach the renderer, and every bad input is one line on stderr with a
+documented exit code, no traceback and no new or clobbered file."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from stipple.cli import main
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+@pytest.fixture
+def box_obj(tmp_path):
+    import trimesh
+    path = tmp_path / "box.obj"
+    trimesh.creation.box().export(path)
+    return path
+
+
+def run_cli(capsys, *args):
+    code = main([str(a) for a in args])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_render_writes_the_picture_with_flags(capsys, tmp_path, box_obj):
+    out = tmp_path / "box.png"
+    code, stdout, err = run_cli(capsys, "render", box_obj, "-o", out, "--size", "200x100",
+                                "--style", "charcoal", "--view", "30,20", "--seed", "3")
+    assert code == 0 and err == "" and stdout.strip() == str(out)
+    image = np.asarray(Image.open(out))
+    assert image.shape == (100, 200) and (image < 128).any() and (image == 255).any()
+
+
+def test_flags_override_the_preset(capsys, tmp_path, box_obj):
+    import stipple
+    out = tmp_path / "box.png"
+    run_cli(capsys, "render", box_obj, "-o", out, "--size", "160x120", "--style", "charcoal",
+            "--gamma", "2.7", "--dot-size", "2")
+    expected = np.asarray(stipple.render(box_obj, "charcoal", gamma=2.7, dot_size=2,
+                                         size=(160, 120)))
+    assert np.array_equal(np.asarray(Image.open(out)), expected)
+
+
+def test_transparent_png_and_tiff_with_dpi(capsys, tmp_path, box_obj):
+    png, tif = tmp_path / "a.png", tmp_path / "a.tif"
+    assert run_cli(capsys, "render", box_obj, "-o", png, "--size", "64x64", "--transparent")[0] == 0
+    assert Image.open(png).mode == "LA"
+    assert run_cli(capsys, "render", box_obj, "-o", tif, "--size", "64x64", "--dpi", "300",
+                   "--dot-size", "0.2mm")[0] == 0
+    assert Image.open(tif).info["dpi"][0] == pytest.approx(300)
+
+
+def test_style_file_in_toml_and_json(capsys, tmp_path, box_obj):
+    toml = tmp_path / "mine.toml"
+    toml.write_text('tone = "three-tone"\nambient = 0.3\n')
+    json_file = tmp_path / "mine.json"
+    json_file.write_text('{"tone": "three-tone", "ambient": 0.3}')
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    assert run_cli(capsys, "render", box_obj, "-o", a, "--size", "64x64", "--style", toml)[0] == 0
+    assert run_cli(capsys, "render", box_obj, "-o", b, "--size", "64x64", "--style",
+                   json_file)[0] == 0
+    pixels = np.asarray(Image.open(a))
+    assert np.array_equal(pixels, np.asarray(Image.open(b)))
+    assert 128 in np.unique(pixels)  # three-tone's grey
+
+
+def test_styles_and_version_and_help(capsys):
+    code, out, _ = run_cli(capsys, "styles")
+    assert code == 0 and {"stipple", "charcoal", "pen-ink", "three-tone"} <= {
+        line.split()[0] for line in out.splitlines()}
+    code, out, _ = run_cli(capsys, "--version")
+    assert code == 0 and "stipple" in out
+    for command in ([], ["render"], ["demo"], ["bench"], ["styles"]):
+        code, out, _ = run_cli(capsys, *command, "--help")
+        assert code == 0 and "Usage:" in out
+
+
+def write(path, content: bytes):
+    path.write_bytes(content)
+    return path
+
+
+def bad_inputs(tmp_path, box_obj):
+    """(name, arguments, expected exit code)."""
+    out = tmp_path / "out.png"
+    nan_obj = write(tmp_path / "nan.obj", b"v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")
+    point_obj = write(tmp_path / "point.obj", b"v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n")
+    empty_obj = write(tmp_path / "empty.obj", b"")
+    corrupt_ply = write(tmp_path / "corrupt.ply", b"ply\nformat binary_little_endian 1.0\n"
+                        b"element vertex 100\nproperty float x\nend_header\n\x00\x01")
+    truncated_stl = write(tmp_path / "cut.stl", (b"\0" * 80) + (1000).to_bytes(4, "little")
+                          + b"\0" * 120)
+    garbage_glb = write(tmp_path / "bad.glb", b"glTF\x02\x00\x00\x00garbage")
+    unknown = write(tmp_path / "mesh.xyz", b"1 2 3\n")
+    bad_style = write(tmp_path / "bad.toml", b"tone = [unclosed\n")
+    wrong_key = write(tmp_path / "wrong.toml", b"sparkle = 3\n")
+    base = ["render", box_obj, "-o", out]
+    return out, [
+        ("missing file", ["render", tmp_path / "nope.obj", "-o", out], 3),
+        ("unknown format", ["render", unknown, "-o", out], 3),
+        ("corrupt file", ["render", corrupt_ply, "-o", out], 3),
+        ("truncated file", ["render", truncated_stl, "-o", out], 3),
+        ("garbage glb", ["render", garbage_glb, "-o", out], 3),
+        ("empty mesh", ["render", empty_obj, "-o", out], 3),
+        ("nan vertices", ["render", nan_obj, "-o", out], 3),
+        ("degenerate mesh", ["render", point_obj, "-o", out], 3),
+        ("zero size", base + ["--size", "0x100"], 2),
+        ("huge size", base + ["--size", "100000x100"], 2),
+        ("malformed size", base + ["--size", "big"], 2),
+        ("unknown style", base + ["--style", "watercolour"], 2),
+        ("malformed style file", base + ["--style", bad_style], 2),
+        ("unknown style key", base + ["--style", wrong_key], 2),
+        ("missing style file", base + ["--style", tmp_path / "none.toml"], 2),
+        ("bad vector", base + ["--light", "1,2"], 2),
+        ("bad number", base + ["--gamma", "lots"], 2),
+        ("noise res out of range", base + ["--noise-res", "4"], 2),
+        ("bad choice", base + ["--projection", "fisheye"], 2),
+        ("unknown flag", base + ["--sparkle"], 2),
+        ("mm without dpi", base + ["--dot-size", "0.2mm"], 2),
+        ("missing output folder", ["render", box_obj, "-o", tmp_path / "no" / "such.png"], 5),
+        ("unknown output format", ["render", box_obj, "-o", tmp_path / "out.gif"], 2),
+    ]
+
+
+def test_every_bad_input_is_one_line_and_leaves_no_file(capsys, tmp_path, box_obj):
+    out, cases = bad_inputs(tmp_path, box_obj)
+    for name, args, expected in cases:
+        before = set(os.listdir(tmp_path))
+        code, stdout, err = run_cli(capsys, *args)
+        assert code == expected, f"{name}: exit {code}, stderr {err!r}"
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error: "), f"{name}: {err!r}"
+        assert "Traceback" not in err
+        assert set(os.listdir(tmp_path)) == before, f"{name}: files changed"
+
+
+def test_existing_output_is_untouched_by_a_failed_render(capsys, tmp_path, box_obj):
+    out = tmp_path / "keep.png"
+    out.write_bytes(b"precious")
+    code, _, err = run_cli(capsys, "render", tmp_path / "nope.obj", "-o", out)
+    assert code == 3 and out.read_bytes() == b"precious"
+    code, _, err = run_cli(capsys, "render", box_obj, "-o", out, "--size", "0x0")
+    assert code == 2 and out.read_bytes() == b"precious"
+
+
+def test_a_real_process_prints_no_traceback(tmp_path):
+    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "src"))
+    result = subprocess.run([sys.executable, "-m", "stipple", "render", str(tmp_path / "x.obj"),
+                             "-o", str(tmp_path / "x.png")], capture_output=True, text=True,
+                            env=env, timeout=120)
+    assert result.returncode == 3
+    assert result.stderr.startswith("error: file not found") and "Traceback" not in result.stderr
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_no_driver_is_a_clear_error(tmp_path):
+    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "src"), STIPPLE_GL_BACKEND="nothing")
+    import trimesh
+    mesh = tmp_path / "box.obj"
+    trimesh.creation.box().export(mesh)
+    result = subprocess.run([sys.executable, "-m", "stipple", "render", str(mesh), "-o",
+                             str(tmp_path / "x.png")], capture_output=True, text=True, env=env,
+                            timeout=120)
+    assert result.returncode == 4, result.stderr
+    assert result.stderr.startswith("error: no OpenGL") and len(result.stderr.splitlines()) == 1
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_demo_writes_every_style(capsys, tmp_path):
+    code, out, _ = run_cli(capsys, "demo", "-o", tmp_path / "demo", "--size", "160x120")
+    assert code == 0
+    written = [line for line in out.splitlines() if line.endswith(".png")]
+    from stipple.style import preset_names
+    assert len(written) >= len(preset_names())
+    for path in written:
+        image = np.asarray(Image.open(path))
+        assert image.shape[:2] == (120, 160) and (image < 128).any()

@@ -1,0 +1,90 @@
+"""The shader loader (one preamble per target, includes resolved once) and the solid noise."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from stipple.gpu.programs import build_source, expand_includes, program
+from stipple.noise import linear_filter_cdf, noise_levels, trilinear_sample, white_noise
+
+
+def test_desktop_and_webgl2_preambles():
+    desktop = build_source("surface/surface.glsl", "fragment", "desktop", {"TONE_THREE": True})
+    web = build_source("surface/surface.glsl", "vertex", "webgl2")
+    assert desktop.startswith("#version 330 core\n")
+    assert web.startswith("#version 300 es\n") and "precision highp sampler3D;" in web
+    assert "#define FRAGMENT_SHADER 1" in desktop and "#define TONE_THREE 1" in desktop
+    assert "#define VERTEX_SHADER 1" in web
+    for source in (desktop, web):
+        assert source.count("#version") == 1
+        assert "#include" not in source
+        # the line directive comes after every define, before the body
+        assert source.index("#line 1") > source.rindex("#define")
+
+
+def test_each_library_is_included_once():
+    source = expand_includes("surface/surface.glsl")
+    assert source.count("float solid_noise(") == 1
+    assert source.count("float illumination(") == 1
+    assert source.count("uniform sampler3D t_noise;") == 1
+
+
+def test_shaders_use_the_common_glsl_subset():
+    from importlib import resources
+    root = resources.files("stipple").joinpath("shaders")
+    banned = [r"\bsampler1D\b", r"\btexture[123]D\b", r"\bgl_FragColor\b", r"\bvarying\b",
+              r"\battribute\b", r"^\s*#version", r"\bEmitVertex\b"]
+    files = [p for p in _walk(root) if p.name.endswith(".glsl")]
+    assert files
+    for path in files:
+        text = path.read_text()
+        for pattern in banned:
+            assert not re.search(pattern, text, re.MULTILINE), f"{path.name}: {pattern}"
+
+
+def _walk(folder):
+    for entry in folder.iterdir():
+        if entry.is_dir():
+            yield from _walk(entry)
+        else:
+            yield entry
+
+
+def test_programs_are_compiled_once(gl):
+    a = program(gl, "surface/surface.glsl", {"TONE_THREE": True})
+    b = program(gl, "surface/surface.glsl", {"TONE_THREE": True})
+    c = program(gl, "surface/surface.glsl", {"TONE_PLAIN": True})
+    assert a is b and a is not c
+
+
+def test_noise_is_uniform_seeded_and_inside_the_unit_interval():
+    values = white_noise(64, 5)
+    assert values.shape == (64, 64, 64) and 0 < values.min() and values.max() < 1
+    assert np.array_equal(values, white_noise(64, 5))
+    assert not np.array_equal(noise_levels(64, 5), noise_levels(64, 6))
+    histogram = np.bincount(noise_levels(64, 5).ravel(), minlength=256)
+    expected = values.size / 256
+    assert histogram.min() > 0.85 * expected and histogram.max() < 1.15 * expected
+    for q in (0.1, 0.5, 0.9):
+        assert (values <= q).mean() == pytest.approx(q, abs=0.005)
+
+
+def test_trilinear_sample_matches_texels_at_their_centres():
+    volume = white_noise(8, 1)
+    centres = (np.array([[2, 3, 4], [7, 0, 1]]) + 0.5) / 8  # (x, y, z)
+    assert np.allclose(trilinear_sample(volume, centres), [volume[4, 3, 2], volume[1, 0, 7]])
+    # periodic: one period further is the same value
+    assert np.allclose(trilinear_sample(volume, centres + 1.0), trilinear_sample(volume, centres))
+
+
+def test_linear_filter_cdf_makes_filtered_noise_uniform():
+    cdf = linear_filter_cdf(32, 0)
+    rng = np.random.default_rng(99)
+    filtered = trilinear_sample(white_noise(32, 0), rng.random((200_000, 3)))
+    corrected = np.interp(filtered, np.linspace(0, 1, len(cdf)), cdf)
+    for q in (0.1, 0.3, 0.5, 0.7, 0.9):
+        assert (filtered <= q).mean() != pytest.approx(q, abs=0.03) or q == 0.5
+        assert (corrected <= q).mean() == pytest.approx(q, abs=0.01)
