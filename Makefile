@@ -18,11 +18,13 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/stipple bench
 
-# Mesa's EGL and llvmpipe, installed only when missing (needs root or sudo).
+# Mesa's EGL and llvmpipe (and venv support for Debian's own Python), installed only when
+# missing (needs root or sudo).
 system:
 	@missing=""; for p in $(DEB_PACKAGES); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
+	$(PYTHON) -c "import ensurepip, venv" 2>/dev/null || missing="$$missing python3-venv"; \
 	if [ -n "$$missing" ]; then \
 	  echo "installing$$missing"; \
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
