@@ -18,22 +18,24 @@ from . import __version__
 from .camera import camera_fields
 from .errors import StippleError, UsageError
 from .style import preset_description, preset_names, style_fields
+from .volume import volume_fields
 
 EXIT_CODES_HELP = ("Exit codes: 0 ok, 2 usage error, 3 bad input data, 4 no OpenGL driver, "
                    "5 cannot write the output, 1 internal error.")
 
 
-def _field_options(fields: dict, skip: tuple[str, ...] = ()):
+def _field_options(fields: dict, skip: tuple[str, ...] = (), defaults: dict | None = None):
     """click options generated from dataclass fields, so flags and Style never drift apart.
 
-    Every option defaults to None, meaning "as the style or preset says"."""
+    Every option defaults to None, meaning "as the style or preset says"; ``defaults`` names
+    the defaults a command shows where they differ from the field's (volumes: --up z)."""
     decorators = []
     for name, f in fields.items():
         if name in skip:
             continue
         meta = f.metadata
         flag = meta.get("flag") or "--" + name.replace("_", "-")
-        default = f.default
+        default = (defaults or {}).get(name, f.default)
         shown = "" if default is None else (
             ",".join(f"{v:g}" for v in default) if isinstance(default, tuple) and
             all(isinstance(v, float) for v in default) else
@@ -46,8 +48,9 @@ def _field_options(fields: dict, skip: tuple[str, ...] = ()):
         else:
             choices = getattr(meta["parse"], "choices", None)
             metavar = "|".join(choices) if choices else meta["metavar"]
+            # repeatable flags (--range) collect a tuple; not given, it is empty
             decorators.append(click.option(flag, name, default=None, metavar=metavar,
-                                           help=help_text))
+                                           help=help_text, multiple=meta.get("multiple", False)))
 
     def apply(func):
         for decorator in reversed(decorators):
@@ -57,7 +60,7 @@ def _field_options(fields: dict, skip: tuple[str, ...] = ()):
 
 
 def _overrides(values: dict[str, Any]) -> dict[str, Any]:
-    return {k: v for k, v in values.items() if v is not None}
+    return {k: v for k, v in values.items() if v is not None and v != ()}
 
 
 def _dpi(value: str | None) -> float | None:
@@ -99,6 +102,64 @@ def render_command(mesh: Path, output: Path, style_name: str | None, dpi: str | 
     resolution = _dpi(dpi)
     check_output_path(output)
     image = render(mesh, style_name, dpi=resolution, **_overrides(options))
+    image.save(output, dpi=resolution)
+    click.echo(str(output))
+
+
+def _shape(value: str | None) -> tuple[int, int, int] | None:
+    if value is None:
+        return None
+    parts = [p.strip() for p in value.split(",")]
+    if len(parts) != 3 or not all(p.isdigit() for p in parts):
+        raise UsageError(f"--shape must be three voxel counts X,Y,Z, got {value!r}")
+    return tuple(int(p) for p in parts)
+
+
+@app.command("volume", epilog=EXIT_CODES_HELP)
+@click.argument("volume", type=click.Path(path_type=Path))
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True,
+              help="output image, .png or .tif/.tiff")
+@click.option("--style", "style_name", default=None, metavar="NAME|FILE",
+              help=f"preset ({', '.join(preset_names())}) or a .toml/.json style file "
+                   "[default: stipple]")
+@click.option("--dpi", default=None, metavar="DPI",
+              help="print resolution: stored in the file, and turns mm lengths into pixels")
+@click.option("--shape", default=None, metavar="X,Y,Z",
+              help="raw files: voxels along x (fastest in the file), y and z")
+@click.option("--dtype", default=None, metavar="TYPE",
+              help="raw files: voxel type (uint8, int16, uint16, int32, float32, float64, ...)")
+@click.option("--endian", default="little", show_default=True, metavar="little|big",
+              help="raw files: byte order")
+@click.option("--spacing", default=None, metavar="X,Y,Z",
+              help="voxel size in mm (for .npy and raw; replaces a header's own)")
+@click.option("--series", default=None, metavar="UID",
+              help="DICOM folders with several series: the SeriesInstanceUID to draw")
+@_field_options(volume_fields())
+@_field_options(style_fields(), skip=("shading", "flat"))
+@_field_options(camera_fields(), defaults={"up": "z"})
+def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str | None,
+                   shape: str | None, dtype: str | None, endian: str, spacing: str | None,
+                   series: str | None, **options: Any):
+    """Render a scalar volume (NRRD, NIfTI, a DICOM folder or file, .npy/.npz, raw) as a
+    stipple drawing: an iso surface (--mode iso) or direct volume rendering (--mode dvr) over
+    the scalar ranges given with --range. Scans are drawn in their LPS frame with --up z by
+    default, so --view 0,0 looks at the patient from the front."""
+    import warnings
+
+    from .image import check_output_path
+    from .style import parse_vector
+    from .volume import VolumeWarning, render_volume
+
+    resolution = _dpi(dpi)
+    voxel_size = None if spacing is None else parse_vector(spacing, 3, "--spacing")
+    check_output_path(output)
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", VolumeWarning)
+        warnings.showwarning = lambda message, *_args, **_kw: click.echo(
+            f"warning: {message}", err=True)
+        image = render_volume(volume, style_name, dpi=resolution, shape=_shape(shape),
+                              dtype=dtype, endian=endian, spacing=voxel_size, series=series,
+                              **_overrides(options))
     image.save(output, dpi=resolution)
     click.echo(str(output))
 

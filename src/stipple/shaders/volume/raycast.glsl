@@ -1,0 +1,313 @@
+// Volume pass (paper section 3.4): casts one ray per pixel through a scalar 3D texture and
+// writes the same G-buffer as the surface pass (colour, camera-space normal, depth), so the
+// post passes (silhouettes, anti-aliasing resolve) treat a volume like any surface.
+//
+// The proxy geometry is the box around the visible bricks; its back faces are rasterised, so
+// every covered pixel runs this shader once, also when the camera is inside the box. Rays are
+// marched in texture coordinates; lighting, noise and the stipple test come from shaders/lib,
+// indexed by the sample's object position (the unit cube, as meshes), so dots stay on the
+// anatomy and match a mesh's dot size.
+//
+// Modes (defines): ISO_MODE, the first entry of the ray into the scalar ranges, refined by
+// bisection and shaded from the gradient like a surface; DVR_MODE, front-to-back compositing
+// of shade and opacity with early ray termination, then one stipple test per pixel at the
+// position where the accumulated opacity reaches one half (COMPOSITE: a stipple test per
+// sample instead, composited into greys). DVR_RAMP: no ranges, opacity ramps over the window.
+//
+// Empty space is skipped brick by brick: t_bricks holds one texel per brick (1: the brick may
+// hold something this mode draws, 0: nothing), from a min/max grid computed on the CPU.
+
+#include "lib/lighting.glsl"
+#include "lib/stipple.glsl"
+
+#define MAX_RANGES 8
+
+uniform mat4 u_mvp;              // object -> clip
+uniform mat4 u_model_view;       // object -> camera
+uniform mat4 u_tex_to_object;    // texture coordinates -> object (unit cube)
+uniform vec3 u_box_min;          // the proxy box, in texture coordinates
+uniform vec3 u_box_max;
+
+#if defined VERTEX_SHADER
+layout(location = 0) in vec3 a_position;  // a corner of [0, 1]^3
+
+void main() {
+    vec3 tex = mix(u_box_min, u_box_max, a_position);
+    gl_Position = u_mvp * (u_tex_to_object * vec4(tex, 1.0));
+}
+#endif
+
+#if defined FRAGMENT_SHADER
+uniform mat4 u_inv_mvp;           // clip -> object
+uniform mat4 u_object_to_tex;     // object -> texture coordinates
+uniform mat3 u_covector_to_camera;// texture-space gradient -> camera-space normal
+uniform vec4 u_viewport;          // x, y, width, height of the whole picture
+uniform vec3 u_dims;              // voxels along x, y, z
+uniform vec3 u_voxel_length;      // texture units -> reference voxels (mm / smallest spacing)
+uniform float u_brick_size;       // voxels per brick side
+uniform ivec3 u_brick_count;
+uniform float u_step;             // ray step in voxels
+uniform int u_max_steps;
+uniform vec3 u_ranges[MAX_RANGES];// lo, hi (texel units) and opacity per reference voxel
+uniform int u_range_count;
+uniform vec2 u_window;            // DVR_RAMP: opacity 0 at x, u_opacity at y (texel units)
+uniform float u_opacity;
+
+uniform sampler3D t_volume;       // normalised scalar, trilinear
+uniform sampler3D t_bricks;       // occupancy, one texel per brick
+
+layout(location = 0) out vec4 o_colour;
+layout(location = 1) out vec4 o_normal;
+
+float scalar_at(vec3 tex) {
+    return texture(t_volume, tex).r;
+}
+
+bool brick_occupied(vec3 tex) {
+    ivec3 brick = clamp(ivec3(floor(tex * u_dims / u_brick_size)), ivec3(0), u_brick_count - 1);
+    return texelFetch(t_bricks, brick, 0).r > 0.5;
+}
+
+// Parametric distance to where the ray leaves the brick holding ``tex``.
+float brick_exit(vec3 tex, vec3 origin, vec3 inv_dir) {
+    vec3 brick = floor(tex * u_dims / u_brick_size);
+    vec3 lo = brick * u_brick_size / u_dims;
+    vec3 hi = (brick + 1.0) * u_brick_size / u_dims;
+    vec3 far_side = mix(lo, hi, step(0.0, inv_dir));
+    vec3 t = (far_side - origin) * inv_dir;
+    return min(t.x, min(t.y, t.z));
+}
+
+// Central differences over one voxel, as a covector in texture coordinates.
+vec3 gradient_at(vec3 tex) {
+    vec3 h = 1.0 / u_dims;
+    return vec3(scalar_at(tex + vec3(h.x, 0.0, 0.0)) - scalar_at(tex - vec3(h.x, 0.0, 0.0)),
+                scalar_at(tex + vec3(0.0, h.y, 0.0)) - scalar_at(tex - vec3(0.0, h.y, 0.0)),
+                scalar_at(tex + vec3(0.0, 0.0, h.z)) - scalar_at(tex - vec3(0.0, 0.0, h.z)))
+           * (0.5 * u_dims);
+}
+
+// Camera-space unit normal facing the viewer; ``fallback`` where the gradient vanishes.
+vec3 facing_normal(vec3 covector, vec3 view_dir, vec3 fallback) {
+    vec3 n = u_covector_to_camera * covector;
+    float len = length(n);
+    if (len < 1e-6) {
+        return fallback;
+    }
+    n /= len;
+    return dot(n, view_dir) > 0.0 ? -n : n;
+}
+
+#if defined DVR_MODE
+float opacity_of(float v) {
+#if defined DVR_RAMP
+    return u_opacity * clamp((v - u_window.x) / (u_window.y - u_window.x), 0.0, 1.0);
+#else
+    float alpha = 0.0;
+    for (int i = 0; i < u_range_count; ++i) {
+        if (v >= u_ranges[i].x && v <= u_ranges[i].y) {
+            alpha = max(alpha, u_ranges[i].z);
+        }
+    }
+    return alpha;
+#endif
+}
+#else
+bool in_ranges(float v) {
+    for (int i = 0; i < u_range_count; ++i) {
+        if (v >= u_ranges[i].x && v <= u_ranges[i].y) {
+            return true;
+        }
+    }
+    return false;
+}
+
+// The range bound a step from ``prev`` to ``cur`` enters the ranges through, if any: the
+// first lower end a rising value meets, or the first upper end a falling one meets.
+bool entry_bound(float prev, float cur, out float bound) {
+    bool found = false;
+    bound = 0.0;
+    for (int i = 0; i < u_range_count; ++i) {
+        float lo = u_ranges[i].x;
+        float hi = u_ranges[i].y;
+        if (cur > prev && prev < lo && lo <= cur && (!found || lo < bound)) {
+            bound = lo;
+            found = true;
+        } else if (cur < prev && prev > hi && hi >= cur && (!found || hi > bound)) {
+            bound = hi;
+            found = true;
+        }
+    }
+    return found;
+}
+#endif
+
+void main() {
+    // The ray through this pixel from the near to the far plane, t in [0, 1].
+    vec2 ndc = (gl_FragCoord.xy - u_viewport.xy) / u_viewport.zw * 2.0 - 1.0;
+    vec4 near_h = u_inv_mvp * vec4(ndc, -1.0, 1.0);
+    vec4 far_h = u_inv_mvp * vec4(ndc, 1.0, 1.0);
+    vec3 near_obj = near_h.xyz / near_h.w;
+    vec3 far_obj = far_h.xyz / far_h.w;
+    vec3 origin = (u_object_to_tex * vec4(near_obj, 1.0)).xyz;
+    vec3 dir = (u_object_to_tex * vec4(far_obj - near_obj, 0.0)).xyz;
+    vec3 view_dir = normalize(mat3(u_model_view) * (far_obj - near_obj));
+
+    vec3 inv_dir = 1.0 / mix(dir, vec3(1e-12), lessThan(abs(dir), vec3(1e-12)));
+    vec3 ta = (u_box_min - origin) * inv_dir;
+    vec3 tb = (u_box_max - origin) * inv_dir;
+    vec3 tmin = min(ta, tb);
+    vec3 tmax = max(ta, tb);
+    float t_enter = max(max(tmin.x, tmin.y), tmin.z);
+    float t_leave = min(min(tmax.x, tmax.y), tmax.z);
+    // The face the ray enters through, for cut surfaces where the data meets the box.
+    vec3 entry_face = vec3(0.0);
+    if (t_enter == tmin.x) {
+        entry_face.x = -sign(dir.x);
+    } else if (t_enter == tmin.y) {
+        entry_face.y = -sign(dir.y);
+    } else {
+        entry_face.z = -sign(dir.z);
+    }
+    if (t_enter < 0.0) {
+        entry_face = vec3(0.0);  // the camera is inside the box: the near plane cuts it
+    }
+    t_enter = max(t_enter, 0.0);
+    t_leave = min(t_leave, 1.0);
+    float dt = u_step / max(length(dir * u_dims), 1e-6);
+
+    bool hit = false;
+    vec3 hit_tex = origin;
+    vec3 normal = -view_dir;
+    float shade = 1.0;
+    float coverage = 1.0;
+#if defined DVR_MODE
+    float accumulated = 0.0;
+    float shade_sum = 0.0;
+#if defined COMPOSITE
+    float paper_sum = 0.0;
+#endif
+    vec3 weighted_pos = vec3(0.0);
+    bool half_found = false;
+    vec3 half_tex = origin;
+    // Opacity of one step: alpha per reference voxel, corrected for the step length.
+    float step_voxels = dt * length(dir * u_voxel_length);
+#else
+    float prev_v = 0.0;
+    float prev_t = t_enter;
+#endif
+
+    int k = 0;
+    for (int i = 0; i < u_max_steps; ++i) {
+        float t = t_enter + float(k) * dt;
+        if (t > t_leave) {
+            break;
+        }
+        vec3 p = origin + t * dir;
+        float v = scalar_at(p);
+#if defined DVR_MODE
+        float alpha = opacity_of(v);
+        if (alpha > 0.0) {
+            float a = 1.0 - pow(1.0 - min(alpha, 0.9999), step_voxels);
+            float w = (1.0 - accumulated) * a;
+            vec3 n = facing_normal(gradient_at(p), view_dir, -view_dir);
+            float s = illumination(n);
+            shade_sum += w * s;
+#if defined COMPOSITE
+            vec3 object_pos = (u_tex_to_object * vec4(p, 1.0)).xyz;
+            paper_sum += w * tone_test(solid_noise(object_pos), s);
+#endif
+            weighted_pos += w * p;
+            if (!half_found && accumulated + w >= 0.5) {
+                // where within this step the opacity reaches one half
+                float f = (0.5 - accumulated) / w;
+                half_tex = origin + (t + (f - 0.5) * dt) * dir;
+                half_found = true;
+            }
+            accumulated += w;
+            if (accumulated >= 0.99) {
+                break;
+            }
+        }
+#else
+        if (i == 0) {
+            if (in_ranges(v)) {
+                // the data is cut by the box (or the near plane): draw the cut face
+                hit = true;
+                hit_tex = p;
+                vec3 face = u_covector_to_camera * entry_face;
+                normal = length(face) > 0.0 ? normalize(face) : -view_dir;
+                break;
+            }
+        } else {
+            float bound;
+            if (entry_bound(prev_v, v, bound)) {
+                // bisect the step for the crossing, then interpolate the last bracket
+                float ta0 = prev_t, tb0 = t;
+                float fa = prev_v - bound, fb = v - bound;
+                for (int j = 0; j < 6; ++j) {
+                    float tm = 0.5 * (ta0 + tb0);
+                    float fm = scalar_at(origin + tm * dir) - bound;
+                    if ((fm < 0.0) == (fa < 0.0)) {
+                        ta0 = tm;
+                        fa = fm;
+                    } else {
+                        tb0 = tm;
+                        fb = fm;
+                    }
+                }
+                float th = ta0 + (tb0 - ta0) * clamp(fa / (fa - fb), 0.0, 1.0);
+                hit = true;
+                hit_tex = origin + th * dir;
+                normal = facing_normal(gradient_at(hit_tex), view_dir, -view_dir);
+                break;
+            }
+        }
+        prev_v = v;
+        prev_t = t;
+#endif
+        // Empty-space skipping: jump to the last lattice point inside an empty brick, so the
+        // samples stay on one lattice (no banding) and the sample before the next brick
+        // still brackets any crossing at its border.
+        int next = k + 1;
+        if (!brick_occupied(p)) {
+            int last = int(floor((min(brick_exit(p, origin, inv_dir), t_leave) - t_enter) / dt));
+            next = max(next, last);
+        }
+        k = next;
+    }
+
+#if defined DVR_MODE
+    hit = accumulated > 0.004;
+    if (hit) {
+        hit_tex = half_found ? half_tex : weighted_pos / accumulated;
+        normal = facing_normal(gradient_at(hit_tex), view_dir, -view_dir);
+        // composited over white paper: what shows through is paper
+        shade = 1.0 - accumulated + shade_sum;
+        coverage = accumulated;
+    }
+#else
+    if (hit) {
+        shade = illumination(normal);
+    }
+#endif
+
+    // Stippled in uniform control flow, so anti-aliasing that takes derivatives works here.
+    vec3 object_pos = (u_tex_to_object * vec4(hit_tex, 1.0)).xyz;
+    float paper = stippled_paper(object_pos, normal, shade);
+#if defined DVR_MODE && defined COMPOSITE
+    paper = 1.0 - accumulated + paper_sum;
+#endif
+    if (!hit) {
+        discard;
+    }
+    vec4 clip = u_mvp * vec4(object_pos, 1.0);
+    gl_FragDepth = clamp(0.5 * clip.z / clip.w + 0.5, 0.0, 1.0);
+    o_colour = vec4(vec3(paper), coverage);
+#if defined DVR_MODE
+    o_normal = vec4(normal, half_found ? 1.0 : 0.0);
+#else
+    o_normal = vec4(normal, 1.0);
+#endif
+}
+#endif
