@@ -7,18 +7,19 @@ scene so that re-drawing (the benchmark, an animation) costs only the passes.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
 from .camera import Camera, camera_fields, frame
-from .errors import UsageError
-from .gpu.context import capabilities, get_context
+from .errors import GPUError, UsageError
+from .gpu.context import capabilities, get_context, per_sample_shading
+from .gpu.programs import set_uniforms
 from .image import StippleImage
 from .io.mesh import MeshData, load_mesh
 from .passes.gbuffer import GBuffer
 from .passes.surface_pass import SurfacePass
-from .style import Style, length_to_pixels, load_style, style_fields
+from .style import Style, aa_mode, length_to_pixels, load_style, style_fields
 
 
 def resolve(style: Style | str | None = None, camera: Camera | None = None,
@@ -49,6 +50,37 @@ def check_size(size: tuple[int, int]) -> None:
                          f"{limit} pixels a side")
 
 
+def check_supersampled_size(size: tuple[int, int], factor: int) -> None:
+    """``--aa ssaa:K`` renders K times larger: refuse, with what to do instead, when that is
+    beyond the driver."""
+    caps = capabilities()
+    limit = min(caps.max_texture_size, caps.max_renderbuffer_size)
+    width, height = size[0] * factor, size[1] * factor
+    if max(width, height) > limit:
+        largest = limit // factor
+        raise UsageError(f"--aa ssaa:{factor} at {size[0]}x{size[1]} needs a {width}x{height} "
+                         f"buffer, beyond the driver's maximum of {limit} pixels a side: keep "
+                         f"--size within {largest} pixels a side, or use a smaller K, "
+                         "msaa, tangent or analytic")
+
+
+def check_multisampling(samples: int) -> None:
+    """``--aa msaa:K`` needs K samples on every G-buffer format and per-sample shading; without
+    the latter MSAA shades once per pixel and leaves stipples two-valued, so it is refused."""
+    from .gpu.context import per_sample_shading_available
+
+    info = get_context().info
+    limit = min(int(info.get(key, 0) or capabilities().max_samples) for key in (
+        "GL_MAX_SAMPLES", "GL_MAX_COLOR_TEXTURE_SAMPLES", "GL_MAX_DEPTH_TEXTURE_SAMPLES"))
+    if samples > limit:
+        raise GPUError(f"--aa msaa:{samples}: this driver allows at most {limit} samples "
+                       f"per pixel")
+    if not per_sample_shading_available():
+        raise GPUError(f"--aa msaa:{samples} needs per-sample shading (OpenGL 4.0 or "
+                       "GL_ARB_sample_shading), which this driver lacks: MSAA alone shades "
+                       "once per pixel and leaves stipples black and white; use ssaa:K instead")
+
+
 def noise_scale_for(style: Style, pixels_per_unit: float, dpi: float | None) -> float:
     """Texture periods per object unit, so one texel spans ``dot_size`` pixels at the default
     framing, or ``noise_scale`` texels span the object."""
@@ -73,19 +105,86 @@ class Renderer:
         self.ctx = get_context()
         check_size(camera.size)
         self.style, self.camera, self.dpi = style, camera, dpi
+        # The framing and the noise scale are those of the output picture, so a G-buffer K
+        # times larger (ssaa) keeps dot sizes and line widths in output pixels.
         self.framing = frame(camera, centre, radius)
         self.noise_scale = noise_scale_for(style, self.framing.pixels_per_unit, dpi)
-        self.gbuffer = GBuffer(self.ctx, camera.size)
+        self.aa_kind, self.aa_count = aa_mode(style.aa)
+        self.scale = self.aa_count if self.aa_kind == "ssaa" else 1
+        samples = self.aa_count if self.aa_kind == "msaa" else 0
+        self.render_size = (camera.size[0] * self.scale, camera.size[1] * self.scale)
+        if self.scale > 1:
+            check_supersampled_size(camera.size, self.scale)
+        if samples:
+            check_multisampling(samples)
+        self.line_pixels = (length_to_pixels(style.line_width, dpi, "--line-width")
+                            if style.silhouettes else 0.0)
+        self.gbuffer = GBuffer(self.ctx, self.render_size, samples=samples)
+        self._make_post_passes(samples)
+
+    def _make_post_passes(self, samples: int) -> None:
+        """The passes after the scene pass, made once: msaa resolve -> silhouettes -> ssaa
+        resolve, each only where the style asks for it."""
+        from .passes.resolve_pass import MultisampleResolve, SupersampleResolve
+        from .passes.silhouette_pass import SilhouettePass
+
+        style = self.style
+        self.msaa_resolve = self.silhouette = self.ssaa_resolve = None
+        if samples:
+            self.msaa_resolve = MultisampleResolve(self.ctx, samples, self.render_size,
+                                                   style.transparent, style.silhouettes)
+        if style.silhouettes:
+            self.silhouette = SilhouettePass(self.ctx, style, self.render_size,
+                                             self.line_pixels * self.scale)
+        if self.scale > 1:
+            self.ssaa_resolve = SupersampleResolve(self.ctx, self.scale, self.camera.size,
+                                                   style.transparent)
 
     def scene_pass(self):
         raise NotImplementedError
 
+    def passes(self) -> list[tuple[str, Callable[[], None], float]]:
+        """The frame as (pass name, run it, megapixels it writes), in order: ``draw`` runs them,
+        the benchmark times them one by one."""
+        megapixels = self.render_size[0] * self.render_size[1] / 1e6
+        stages = [("scene", self._scene, megapixels)]
+        if self.msaa_resolve is not None:
+            stages.append(("msaa_resolve", lambda: self.msaa_resolve.render(self.gbuffer),
+                           megapixels))
+        if self.silhouette is not None:
+            gbuffer = self.msaa_resolve.target if self.msaa_resolve is not None else self.gbuffer
+            stages.append(("silhouettes",
+                           lambda: self.silhouette.render(gbuffer, self.framing), megapixels))
+        if self.ssaa_resolve is not None:
+            colour = (self.silhouette.output if self.silhouette is not None
+                      else self.gbuffer.colour)
+            stages.append(("ssaa_resolve", lambda: self.ssaa_resolve.render(colour),
+                           self.camera.size[0] * self.camera.size[1] / 1e6))
+        return stages
+
+    def _scene(self) -> None:
+        scene = self.scene_pass()
+        program = getattr(scene, "program", None)
+        if program is not None:
+            # tangent-plane anti-aliasing builds its disc in object space (lib/stipple.glsl)
+            view_to_object = self.framing.model_view[:3, :3].T
+            set_uniforms(program, {"u_view_to_object": tuple(view_to_object.T.flatten())})
+        with per_sample_shading(self.ctx, self.aa_kind == "msaa"):
+            scene.render(self.gbuffer, self.framing, self.noise_scale)
+
     def draw(self) -> None:
         """Run every pass; the picture stays on the GPU until ``read``."""
-        self.scene_pass().render(self.gbuffer, self.framing, self.noise_scale)
+        for _name, run, _megapixels in self.passes():
+            run()
 
     def output_texture(self):
         """The RGBA8 texture holding the finished picture (paper brightness, coverage)."""
+        if self.ssaa_resolve is not None:
+            return self.ssaa_resolve.output
+        if self.silhouette is not None:
+            return self.silhouette.output
+        if self.msaa_resolve is not None:
+            return self.msaa_resolve.target.colour
         return self.gbuffer.colour
 
     def finish(self) -> None:
@@ -102,6 +201,9 @@ class Renderer:
         return StippleImage(grey, self.dpi)
 
     def release(self) -> None:
+        for post in (self.msaa_resolve, self.silhouette, self.ssaa_resolve):
+            if post is not None:
+                post.release()
         self.gbuffer.release()
 
 

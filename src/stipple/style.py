@@ -104,6 +104,40 @@ def length_to_pixels(value: float | str, dpi: float | None, what: str) -> float:
     return number / 25.4 * dpi if unit == "mm" else number * dpi
 
 
+# Anti-aliasing modes (paper section 3.2 and beyond) and the sample counts each accepts.
+AA_COUNTS = {"ssaa": (2, 3, 4), "msaa": (2, 4, 8, 16), "tangent": (4, 8, 16)}
+AA_DEFAULT_COUNT = {"ssaa": 2, "msaa": 4, "tangent": 8}
+AA_MODES = ("none", "ssaa", "msaa", "tangent", "analytic")
+
+
+def parse_aa(value: Any, what: str) -> str:
+    """``none``, ``ssaa:K``, ``msaa:K``, ``tangent:N`` or ``analytic``, normalised (a bare
+    ``ssaa`` gets its default count)."""
+    usage = "none, ssaa:K (K 2-4), msaa:K, tangent:N (N 4, 8 or 16) or analytic"
+    if not isinstance(value, str):
+        raise UsageError(f"{what} must be {usage}, got {value!r}")
+    text = value.strip().lower()
+    mode, _, count = text.partition(":")
+    if mode not in AA_MODES:
+        raise UsageError(f"{what} must be {usage}, got {value!r}")
+    if mode in ("none", "analytic"):
+        if count:
+            raise UsageError(f"{what} {mode} takes no count, got {value!r}")
+        return mode
+    if not count:
+        return f"{mode}:{AA_DEFAULT_COUNT[mode]}"
+    if not count.isdigit() or int(count) not in AA_COUNTS[mode]:
+        allowed = ", ".join(str(c) for c in AA_COUNTS[mode])
+        raise UsageError(f"{what} {mode}:K needs K in {allowed}, got {value!r}")
+    return f"{mode}:{int(count)}"
+
+
+def aa_mode(aa: str) -> tuple[str, int]:
+    """``"ssaa:3"`` -> ``("ssaa", 3)``; modes without a count give 1."""
+    mode, _, count = aa.partition(":")
+    return mode, int(count) if count else 1
+
+
 def _opt(default: Any, parse: Callable[[Any, str], Any], help: str, metavar: str = "",
          flag: str | None = None, negatable: bool = False):
     """A Style field with what the CLI needs to expose it."""
@@ -152,6 +186,29 @@ class Style:
     seed: int = _opt(0, parse_number(int, 0, 2**32 - 1), "noise seed", "SEED")
     transparent: bool = _opt(False, parse_bool, "transparent background instead of white paper",
                              negatable=True)
+    aa: str = _opt("none", parse_aa,
+                   "anti-aliased dots: ssaa:K renders K times larger and filters down (K 2-4); "
+                   "msaa:K the driver's multisampling, shaded per sample; tangent:N averages N "
+                   "stipple tests on a disc in the tangent plane (N 4, 8, 16; paper section "
+                   "3.2); analytic filters each dot over the pixel's footprint in the noise",
+                   "none|ssaa:K|msaa:K|tangent:N|analytic")
+    aa_radius: float = _opt(0.5, parse_number(float, 0.0, 8.0, lo_open=True),
+                            "radius of the tangent-plane disc of --aa tangent:N, in noise texels",
+                            "TEXELS")
+    silhouettes: bool = _opt(False, parse_bool,
+                             "outlines and creases from the normal and depth maps (paper "
+                             "section 4)", negatable=True)
+    line_width: float | str = _opt(1.5, parse_length,
+                                   "outline width in output pixels, or with a unit (0.2mm, "
+                                   "needs --dpi)", "LENGTH")
+    line_darkness: float = _opt(1.0, parse_number(float, 0.0, 1.0),
+                                "ink of the outlines: 1 black, 0 none", "D")
+    edge_normal: float = _opt(0.7, parse_number(float, 0.0, 2.0, lo_open=True),
+                              "crease threshold: length of the difference of the unit normals "
+                              "across a line (0.7 is about 41 degrees)", "T")
+    edge_depth: float = _opt(0.02, parse_number(float, 0.0, 10.0, lo_open=True),
+                             "occlusion threshold: distance off the neighbour's tangent plane, "
+                             "relative to the depth (grazing planes draw no lines)", "T")
 
     def __post_init__(self):
         for f in dataclasses.fields(self):

@@ -82,3 +82,66 @@ def capabilities() -> Capabilities:
         timer_queries=ctx.version_code >= 330,
     )
     return _caps
+
+
+GL_SAMPLE_SHADING = 0x8C36
+_min_sample_shading = None
+
+
+def _gl_function(name: str, restype, *argtypes):
+    """A GL entry point moderngl does not wrap, through the window system's proc-address lookup
+    (EGL or GLX, as the context was made); None where it cannot be found."""
+    import ctypes
+
+    backend = os.environ.get("STIPPLE_GL_BACKEND", "egl")
+    try:
+        if backend == "egl":
+            library, getter = ctypes.CDLL("libEGL.so.1"), "eglGetProcAddress"
+        else:
+            library, getter = ctypes.CDLL("libGL.so.1"), "glXGetProcAddressARB"
+        lookup = getattr(library, getter)
+    except (OSError, AttributeError):
+        return None
+    lookup.restype = ctypes.c_void_p
+    lookup.argtypes = [ctypes.c_char_p]
+    address = lookup(name.encode())
+    return ctypes.CFUNCTYPE(restype, *argtypes)(address) if address else None
+
+
+def per_sample_shading_available() -> bool:
+    """Whether fragments can be shaded once per sample (GL 4.0 or ARB_sample_shading, and a
+    glMinSampleShading we can reach): what ``--aa msaa:K`` needs to give stipples grey levels."""
+    global _min_sample_shading
+    if not capabilities().sample_shading:
+        return False
+    if _min_sample_shading is None:
+        import ctypes
+
+        function = _gl_function("glMinSampleShading", None, ctypes.c_float)
+        if function is None:
+            function = _gl_function("glMinSampleShadingARB", None, ctypes.c_float)
+        _min_sample_shading = function or False
+    return bool(_min_sample_shading)
+
+
+class per_sample_shading:
+    """``with per_sample_shading(ctx, on):`` draws inside shade every sample of a multisample
+    target on its own (GL_SAMPLE_SHADING with a minimum fraction of 1), so the stipple test runs
+    at every sample position. moderngl has no call for it; the entry point is looked up once."""
+
+    def __init__(self, ctx, enabled: bool = True):
+        self.ctx, self.enabled = ctx, enabled
+
+    def __enter__(self):
+        if self.enabled:
+            if not per_sample_shading_available():
+                raise GPUError("this driver cannot shade per sample (needs OpenGL 4.0 or "
+                               "GL_ARB_sample_shading)")
+            _min_sample_shading(1.0)
+            self.ctx.enable_direct(GL_SAMPLE_SHADING)
+        return self
+
+    def __exit__(self, *exc):
+        if self.enabled:
+            self.ctx.disable_direct(GL_SAMPLE_SHADING)
+        return False

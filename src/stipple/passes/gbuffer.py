@@ -9,19 +9,24 @@ import moderngl
 class GBuffer:
     """Colour (RGBA8: paper brightness and coverage), normal (RGBA16F), depth (32-bit float)."""
 
-    def __init__(self, ctx, size: tuple[int, int], *, normals: bool = True):
+    def __init__(self, ctx, size: tuple[int, int], *, normals: bool = True, samples: int = 0):
+        """``samples`` > 0 makes multisample targets (``--aa msaa:K``), read with texelFetch
+        of a sampler2DMS; ``resolve_pass.MultisampleResolve`` turns them into a plain G-buffer."""
         self.ctx = ctx
         self.size = size
-        self.colour = ctx.texture(size, 4, dtype="f1")
-        self.colour.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.samples = samples
+        self.colour = ctx.texture(size, 4, dtype="f1", samples=samples)
         self.normal = None
         if normals:
-            self.normal = ctx.texture(size, 4, dtype="f2")
-            self.normal.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self.depth = ctx.depth_texture(size)
-        # texelFetch of a depth texture needs comparison off
-        self.depth.compare_func = ""
-        self.depth.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self.normal = ctx.texture(size, 4, dtype="f2", samples=samples)
+        self.depth = ctx.depth_texture(size, samples=samples)
+        if not samples:  # multisample textures have no sampler state
+            self.colour.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            if self.normal is not None:
+                self.normal.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            # texelFetch of a depth texture needs comparison off
+            self.depth.compare_func = ""
+            self.depth.filter = (moderngl.NEAREST, moderngl.NEAREST)
         attachments = [self.colour] + ([self.normal] if self.normal is not None else [])
         self.framebuffer = ctx.framebuffer(color_attachments=attachments,
                                            depth_attachment=self.depth)

@@ -12,7 +12,7 @@ from ..camera import Framing
 from ..gpu.programs import program, set_uniforms
 from ..io.mesh import MeshData
 from ..noise import noise_textures
-from ..style import Style
+from ..style import Style, aa_mode
 from .gbuffer import GBuffer
 
 NOISE_UNIT = 0
@@ -27,6 +27,10 @@ def style_defines(style: Style) -> dict[str, object]:
         "TONE_PLAIN": style.tone == "plain",
         "TONE_THREE": style.tone == "three-tone",
         "VERTEX_SHADING": style.shading == "vertex",
+        # anti-aliasing inside stippled_paper (lib/stipple.glsl); ssaa and msaa need no define
+        "AA_TANGENT": aa_mode(style.aa)[0] == "tangent",
+        "AA_SAMPLES": aa_mode(style.aa)[1] if aa_mode(style.aa)[0] == "tangent" else None,
+        "AA_ANALYTIC": style.aa == "analytic",
     }
 
 
@@ -43,7 +47,10 @@ def bind_noise(ctx, prog, style: Style, noise_scale: float) -> None:
     noise, cdf = noise_textures(ctx, style.noise_res, style.seed,
                                 style.noise_filter == "linear")
     noise.use(NOISE_UNIT)
-    values = {"t_noise": NOISE_UNIT, "u_noise_scale": noise_scale}
+    values = {"t_noise": NOISE_UNIT, "u_noise_scale": noise_scale,
+              # anti-aliasing (lib/stipple.glsl): texels per period, disc radius in periods
+              "u_noise_res": float(style.noise_res),
+              "u_aa_radius": style.aa_radius / style.noise_res}
     if cdf is not None:
         cdf.use(NOISE_CDF_UNIT)
         values.update(t_noise_cdf=NOISE_CDF_UNIT, u_noise_cdf_size=float(cdf.width))

@@ -1,0 +1,91 @@
+"""Resolve passes of the screen-space anti-aliasing modes.
+
+``SupersampleResolve`` (``--aa ssaa:K``) reads the K-times larger finished colour and writes the
+output-sized picture, box-filtered (shaders/post/downsample.glsl). ``MultisampleResolve``
+(``--aa msaa:K``) reads a multisample G-buffer and writes a plain one: the mean colour of each
+pixel's samples and, when silhouettes follow, the normal and depth of its nearest sample
+(shaders/post/msaa_resolve.glsl).
+"""
+
+from __future__ import annotations
+
+import moderngl
+
+from ..gpu.programs import program, set_uniforms
+from .gbuffer import GBuffer
+
+SOURCE_UNIT, NORMAL_UNIT, DEPTH_UNIT = 4, 5, 6
+
+
+class SupersampleResolve:
+    shader = "post/downsample.glsl"
+
+    def __init__(self, ctx, factor: int, size: tuple[int, int], transparent: bool):
+        self.ctx, self.factor, self.size = ctx, factor, size
+        self.program = program(ctx, self.shader, {"SSAA_FACTOR": factor})
+        self.vao = ctx.vertex_array(self.program, [])
+        self.output = ctx.texture(size, 4, dtype="f1")
+        self.output.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.framebuffer = ctx.framebuffer(color_attachments=[self.output])
+        self.transparent = transparent
+
+    def render(self, source) -> None:
+        """``source``: an RGBA8 texture ``factor`` times the output size."""
+        ctx = self.ctx
+        self.framebuffer.use()
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+        source.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        source.repeat_x = source.repeat_y = False
+        source.use(SOURCE_UNIT)
+        set_uniforms(self.program, {"t_colour": SOURCE_UNIT,
+                                    "u_straight_alpha": self.transparent})
+        self.vao.render(moderngl.TRIANGLES, vertices=3)
+
+    def release(self) -> None:
+        for obj in (self.vao, self.framebuffer, self.output):
+            obj.release()
+
+
+class MultisampleResolve:
+    shader = "post/msaa_resolve.glsl"
+
+    def __init__(self, ctx, samples: int, size: tuple[int, int], transparent: bool,
+                 geometry: bool):
+        self.ctx, self.samples, self.size = ctx, samples, size
+        self.geometry = geometry
+        self.program = program(ctx, self.shader, {"MSAA_SAMPLES": samples,
+                                                  "RESOLVE_GEOMETRY": geometry})
+        self.vao = ctx.vertex_array(self.program, [])
+        self.target = GBuffer(ctx, size, normals=geometry)
+        if geometry:
+            framebuffer = self.target.framebuffer
+        else:  # no depth to write: colour alone
+            framebuffer = ctx.framebuffer(color_attachments=[self.target.colour])
+        self.framebuffer = framebuffer
+        self.transparent = transparent
+
+    def render(self, source: GBuffer) -> None:
+        ctx = self.ctx
+        self.framebuffer.use()
+        ctx.disable(moderngl.BLEND | moderngl.CULL_FACE)
+        values = {"t_colour_ms": SOURCE_UNIT, "u_straight_alpha": self.transparent}
+        source.colour.use(SOURCE_UNIT)
+        if self.geometry:
+            # gl_FragDepth is written only while the depth test is on: let every pixel pass
+            ctx.enable(moderngl.DEPTH_TEST)
+            ctx.depth_func = "1"
+            source.normal.use(NORMAL_UNIT)
+            source.depth.use(DEPTH_UNIT)
+            values.update(t_normal_ms=NORMAL_UNIT, t_depth_ms=DEPTH_UNIT)
+        else:
+            ctx.disable(moderngl.DEPTH_TEST)
+        set_uniforms(self.program, values)
+        self.vao.render(moderngl.TRIANGLES, vertices=3)
+        if self.geometry:
+            ctx.depth_func = "<"
+
+    def release(self) -> None:
+        self.vao.release()
+        if self.framebuffer is not self.target.framebuffer:
+            self.framebuffer.release()
+        self.target.release()
