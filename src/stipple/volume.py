@@ -34,7 +34,7 @@ from .style import Style, parse_bool, parse_choice, parse_number
 
 MODES = ("iso", "dvr")
 TEXEL_MAX = 65535          # scalars live in a normalised 16-bit texture
-BRICK_SIZE = 8             # voxels per side of one empty-space-skipping brick
+BRICK_SIZE = 16             # voxels per side of one empty-space-skipping brick
 MAX_RANGES = 8             # as many as raycast.glsl takes
 PROGRESS_AFTER_S = 2.0     # show progress when a render is expected to take longer
 
@@ -166,6 +166,10 @@ class VolumeOptions:
                            "of the window ramp", "ALPHA")
     step: float = _vopt(0.5, parse_number(float, 0.05, 4.0),
                         "ray step in voxels (smaller: finer and slower)", "VOXELS")
+    smooth: float = _vopt(1.0, parse_number(float, 0.0, 4.0),
+                          "blur (Gaussian sigma in voxels) of the copy that normals are taken "
+                          "from, so a scan's noise does not speckle the shading; 0: the data "
+                          "itself", "SIGMA")
     composite: bool = _vopt(False, parse_bool,
                             "dvr: stipple every sample and composite them into greys, instead "
                             "of one black-or-white test per pixel", negatable=True)
@@ -213,6 +217,14 @@ class ScalarField:
     brick_max: np.ndarray
     source: str = ""
     downsampled: tuple[int, int, int] = (1, 1, 1)
+
+    _smoothed: dict = field(default_factory=dict, repr=False)
+
+    def smoothed(self, sigma: float) -> np.ndarray:
+        """The texels blurred with a Gaussian of ``sigma`` voxels (computed once per sigma)."""
+        if sigma not in self._smoothed:
+            self._smoothed[sigma] = gaussian_blur(self.texels, sigma)
+        return self._smoothed[sigma]
 
     @property
     def dims(self) -> tuple[int, int, int]:
@@ -270,6 +282,43 @@ def _normalised_texels(data: np.ndarray, lo: float, hi: float) -> tuple[np.ndarr
         texels[z:z + slab] = part
         histogram += np.bincount(texels[z:z + slab].ravel(), minlength=TEXEL_MAX + 1)
     return texels, histogram
+
+
+def _gaussian_kernel(sigma: float) -> np.ndarray:
+    radius = max(1, int(math.ceil(2.5 * sigma)))
+    x = np.arange(-radius, radius + 1, dtype=np.float64)
+    kernel = np.exp(-0.5 * (x / sigma) ** 2)
+    return (kernel / kernel.sum()).astype(np.float32)
+
+
+def _blur_along(a: np.ndarray, axis: int, kernel: np.ndarray) -> np.ndarray:
+    radius = len(kernel) // 2
+    pad = [(0, 0)] * a.ndim
+    pad[axis] = (radius, radius)
+    padded = np.pad(a, pad, mode="edge")
+    n = a.shape[axis]
+    out = np.zeros(a.shape, dtype=np.float32)
+    for i, weight in enumerate(kernel):
+        out += weight * np.take(padded, np.arange(i, i + n), axis=axis)
+    return out
+
+
+def gaussian_blur(texels: np.ndarray, sigma: float) -> np.ndarray:
+    """A separable Gaussian blur of [z, y, x] uint16 texels, in slabs (no full float copy)."""
+    kernel = _gaussian_kernel(sigma)
+    nz, ny, nx = texels.shape
+    planar = np.empty_like(texels)
+    slab = max(1, (1 << 21) // max(1, ny * nx))
+    for z in range(0, nz, slab):
+        part = texels[z:z + slab].astype(np.float32)
+        part = _blur_along(_blur_along(part, 2, kernel), 1, kernel)
+        planar[z:z + slab] = np.clip(np.rint(part), 0, TEXEL_MAX)
+    out = np.empty_like(texels)
+    slab = max(1, (1 << 21) // max(1, nz * nx))
+    for y in range(0, ny, slab):
+        part = _blur_along(planar[:, y:y + slab].astype(np.float32), 0, kernel)
+        out[:, y:y + slab] = np.clip(np.rint(part), 0, TEXEL_MAX)
+    return out
 
 
 def _window_reduce(a: np.ndarray, axis: int, size: int, reduce) -> np.ndarray:
@@ -489,6 +538,7 @@ class VolumeRenderer(Renderer):
         self.volume_pass = VolumePass(
             self.ctx, self.field, style, occupancy=np.where(sampled, 255, 0).astype(np.uint8),
             box=self.box, mode=options.mode, composite=options.composite,
+            smoothed=self.field.smoothed(options.smooth) if options.smooth > 0 else None,
             ranges=self.mapping.texel_ranges(self.field),
             window=self.mapping.texel_window(self.field), opacity=options.opacity,
             step=options.step)

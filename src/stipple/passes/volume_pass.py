@@ -22,6 +22,7 @@ from .surface_pass import bind_noise, lighting_uniforms, style_defines
 
 VOLUME_UNIT = 2
 BRICK_UNIT = 3
+SMOOTHED_UNIT = 4
 MAX_RANGES = 8  # as in raycast.glsl
 BANDS = 16
 
@@ -45,11 +46,13 @@ class VolumePass:
     shader = "volume/raycast.glsl"
 
     def __init__(self, ctx, field, style: Style, *, occupancy: np.ndarray, box: np.ndarray,
-                 mode: str, composite: bool,
+                 mode: str, composite: bool, smoothed: np.ndarray | None,
                  ranges: list[tuple[float, float, float]] | None, window: tuple[float, float],
                  opacity: float, step: float):
         """``field`` is a ``stipple.volume.ScalarField``; ``occupancy`` [z, y, x] uint8 per
-        brick (255: rays sample it); ``box`` the proxy box in texture coordinates; ``ranges``
+        brick (255: rays sample it); ``box`` the proxy box in texture coordinates;
+        ``smoothed``, texels like the field's to take normals from (None: the field's own);
+        ``ranges``
         (texel units, opacity) or None for the DVR opacity ramp over ``window``."""
         import moderngl
 
@@ -58,18 +61,24 @@ class VolumePass:
         defines = dict(style_defines(style))
         defines.update(ISO_MODE=mode == "iso", DVR_MODE=mode == "dvr",
                        DVR_RAMP=mode == "dvr" and ranges is None,
-                       COMPOSITE=mode == "dvr" and composite)
+                       COMPOSITE=mode == "dvr" and composite,
+                       SMOOTH_NORMALS=smoothed is not None)
         self.program = program(ctx, self.shader, defines)
         nx, ny, nz = field.dims
         try:
             self.volume = ctx.texture3d((nx, ny, nz), 1, field.texels, dtype="nu2")
+            self.smoothed = None
+            if smoothed is not None:
+                self.smoothed = ctx.texture3d((nx, ny, nz), 1, smoothed, dtype="nu2")
             self.bricks = ctx.texture3d(occupancy.shape[::-1], 1,
                                         np.ascontiguousarray(occupancy), dtype="f1")
         except Exception as exc:
             raise GPUError(f"the driver cannot hold a {nx}x{ny}x{nz} 16-bit 3D texture "
                            f"({str(exc).strip() or type(exc).__name__})") from None
-        self.volume.filter = (moderngl.LINEAR, moderngl.LINEAR)
-        self.volume.repeat_x = self.volume.repeat_y = self.volume.repeat_z = False
+        for texture in (self.volume, self.smoothed):
+            if texture is not None:
+                texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+                texture.repeat_x = texture.repeat_y = texture.repeat_z = False
         self.bricks.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self.bricks.repeat_x = self.bricks.repeat_y = self.bricks.repeat_z = False
         self.vbo = ctx.buffer(_CUBE_CORNERS.tobytes())
@@ -101,6 +110,7 @@ class VolumePass:
             "u_opacity": float(opacity),
             "t_volume": VOLUME_UNIT,
             "t_bricks": BRICK_UNIT,
+            "t_smoothed": SMOOTHED_UNIT,
         }
 
     def render(self, target: GBuffer, framing: Framing, noise_scale: float) -> None:
@@ -131,6 +141,8 @@ class VolumePass:
         bind_noise(ctx, self.program, self.style, noise_scale)
         self.volume.use(VOLUME_UNIT)
         self.bricks.use(BRICK_UNIT)
+        if self.smoothed is not None:
+            self.smoothed.use(SMOOTHED_UNIT)
         try:
             if self.progress is None:
                 self.vao.render()
@@ -148,5 +160,6 @@ class VolumePass:
             ctx.disable(moderngl.CULL_FACE)
 
     def release(self) -> None:
-        for obj in (self.vao, self.vbo, self.ibo, self.volume, self.bricks):
-            obj.release()
+        for obj in (self.vao, self.vbo, self.ibo, self.volume, self.smoothed, self.bricks):
+            if obj is not None:
+                obj.release()

@@ -54,6 +54,9 @@ uniform vec2 u_window;            // DVR_RAMP: opacity 0 at x, u_opacity at y (t
 uniform float u_opacity;
 
 uniform sampler3D t_volume;       // normalised scalar, trilinear
+#if defined SMOOTH_NORMALS
+uniform sampler3D t_smoothed;     // the same, blurred: normals without the scan's noise
+#endif
 uniform sampler3D t_bricks;       // occupancy, one texel per brick
 
 layout(location = 0) out vec4 o_colour;
@@ -78,13 +81,23 @@ float brick_exit(vec3 tex, vec3 origin, vec3 inv_dir) {
     return min(t.x, min(t.y, t.z));
 }
 
+float gradient_source(vec3 tex) {
+#if defined SMOOTH_NORMALS
+    return texture(t_smoothed, tex).r;
+#else
+    return texture(t_volume, tex).r;
+#endif
+}
+
 // Central differences over one voxel, as a covector in texture coordinates.
 vec3 gradient_at(vec3 tex) {
     vec3 h = 1.0 / u_dims;
-    return vec3(scalar_at(tex + vec3(h.x, 0.0, 0.0)) - scalar_at(tex - vec3(h.x, 0.0, 0.0)),
-                scalar_at(tex + vec3(0.0, h.y, 0.0)) - scalar_at(tex - vec3(0.0, h.y, 0.0)),
-                scalar_at(tex + vec3(0.0, 0.0, h.z)) - scalar_at(tex - vec3(0.0, 0.0, h.z)))
-           * (0.5 * u_dims);
+    vec3 dx = vec3(h.x, 0.0, 0.0);
+    vec3 dy = vec3(0.0, h.y, 0.0);
+    vec3 dz = vec3(0.0, 0.0, h.z);
+    return vec3(gradient_source(tex + dx) - gradient_source(tex - dx),
+                gradient_source(tex + dy) - gradient_source(tex - dy),
+                gradient_source(tex + dz) - gradient_source(tex - dz)) * (0.5 * u_dims);
 }
 
 // Camera-space unit normal facing the viewer; ``fallback`` where the gradient vanishes.
@@ -198,12 +211,18 @@ void main() {
 #endif
 
     int k = 0;
+    float brick_end = -1.0;  // where the ray leaves the brick it is in
+    bool occupied = true;
     for (int i = 0; i < u_max_steps; ++i) {
         float t = t_enter + float(k) * dt;
         if (t > t_leave) {
             break;
         }
         vec3 p = origin + t * dir;
+        if (t >= brick_end) {  // a new brick: is there anything in it?
+            brick_end = max(brick_exit(p, origin, inv_dir), t + 0.5 * dt);
+            occupied = brick_occupied(p);
+        }
         float v = scalar_at(p);
 #if defined DVR_MODE
         float alpha = opacity_of(v);
@@ -270,9 +289,8 @@ void main() {
         // samples stay on one lattice (no banding) and the sample before the next brick
         // still brackets any crossing at its border.
         int next = k + 1;
-        if (!brick_occupied(p)) {
-            int last = int(floor((min(brick_exit(p, origin, inv_dir), t_leave) - t_enter) / dt));
-            next = max(next, last);
+        if (!occupied) {
+            next = max(next, int(floor((min(brick_end, t_leave) - t_enter) / dt)));
         }
         k = next;
     }
