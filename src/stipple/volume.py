@@ -34,7 +34,7 @@ from .style import Style, parse_bool, parse_choice, parse_number
 
 MODES = ("iso", "dvr")
 TEXEL_MAX = 65535          # scalars live in a normalised 16-bit texture
-BRICK_SIZE = 16             # voxels per side of one empty-space-skipping brick
+BRICK_SIZE = 8              # voxels per side of one empty-space-skipping brick
 MAX_RANGES = 8             # as many as raycast.glsl takes
 PROGRESS_AFTER_S = 2.0     # show progress when a render is expected to take longer
 
