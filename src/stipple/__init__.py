@@ -7,8 +7,10 @@ from .camera import Camera
 from .errors import GPUError, InputError, OutputError, StippleError, UsageError
 from .image import StippleImage
 from .io.mesh import MeshData, load_mesh
+from .io.volume import Volume, load_volume
 from .render import render
 from .style import Style, load_style, preset_names
+from .volume import VolumeOptions, render_volume
 
 try:
     __version__ = _version("stipple")
@@ -18,5 +20,5 @@ except PackageNotFoundError:  # running from a source tree
 __all__ = [
     "Camera", "GPUError", "InputError", "MeshData", "OutputError", "StippleError",
     "StippleImage", "Style", "UsageError", "load_mesh", "load_style", "preset_names", "render",
-    "__version__",
+    "render_volume", "VolumeOptions", "load_volume", "Volume", "__version__",
 ]

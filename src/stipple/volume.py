@@ -524,13 +524,18 @@ class VolumeRenderer(Renderer):
 
     def __init__(self, volume: Any, style: Style, camera: Camera,
                  options: VolumeOptions | None = None, dpi: float | None = None, *,
-                 field: ScalarField | None = None):
+                 field: ScalarField | None = None, skip_empty: bool = True):
+        """``field`` reuses a prepared ScalarField (several views or modes of one volume);
+        ``skip_empty=False`` samples every brick (to measure what empty-space skipping saves:
+        the picture is the same)."""
         from .passes.volume_pass import VolumePass
 
         self.options = options = options if options is not None else VolumeOptions()
         self.field = field if field is not None else prepare_field(as_volume(volume))
         self.mapping = resolve_mapping(options, self.field)
         sampled = occupancy(self.field, self.mapping)
+        if not skip_empty:
+            sampled = np.ones_like(sampled)
         self.box, points = drawn_extent(self.field, self.mapping)
         centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
         radius = max(float(np.linalg.norm(points - centre, axis=1).max()), 1e-6)
