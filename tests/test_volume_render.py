@@ -154,11 +154,12 @@ def test_dvr_denser_range_gives_more_ink():
 
 
 def test_dvr_ramp_makes_denser_material_darker():
-    # Without ranges, opacity ramps over the window: the denser of two equal balls is darker.
+    # Without ranges, opacity ramps from the window's middle (0) to its top (1000): the denser
+    # of two equal balls is the darker.
     n = 96
     data = np.maximum(ball(n, radius=0.2, value=400.0, centre=(22, 48, 48)),
                       ball(n, radius=0.2, value=1000.0, centre=(70, 48, 48)))
-    paper, mask = rgba(render_volume(data, mode="dvr", window=(0, 1000), opacity=0.01,
+    paper, mask = rgba(render_volume(data, mode="dvr", window=(-1000, 1000), opacity=0.01,
                                      size=(240, 160), up="y", transparent=True, **ORTHO))
     left, right = paper[:, :120], paper[:, 120:]
     assert (1 - right).sum() > 1.5 * (1 - left).sum() > 0
@@ -313,6 +314,8 @@ def test_defaults_of_window_and_iso():
     assert ranged.iso is None and ranged.texel_ranges(field)[0][0] == pytest.approx(0.3)
     assert resolve_mapping(VolumeOptions(mode="dvr", ranges=["300:700=0.8", "800:"]),
                            field).ranges == ((300.0, 700.0, 0.8), (800.0, float("inf"), 0.3))
+    assert resolve_mapping(VolumeOptions(mode="dvr"), field).ramp == pytest.approx(
+        (500.0, 990.0), abs=1.0)
     with pytest.raises(UsageError, match="outside every --range"):
         resolve_mapping(VolumeOptions(iso=100.0, ranges=["300:700"]), field)
 

@@ -155,15 +155,16 @@ class VolumeOptions:
                               "iso mode: the surface value [default: the lower end of the first "
                               "range, else the middle of the window]", "VALUE")
     window: tuple[float, float] | None = _vopt(
-        None, parse_window, "scalar values mapped to 0..1: the dvr opacity ramp when no range "
-        "is given [default: the data's 1st to 99th percentile]", "LO:HI")
+        None, parse_window, "the values of interest, LO:HI: iso mode's default surface is at "
+        "its middle, and dvr without ranges ramps opacity from its middle to HI [default: the "
+        "data's 1st to 99th percentile]", "LO:HI")
     ranges: tuple[Range, ...] = _vopt(
         (), parse_ranges, "a scalar range that carries stipples, repeatable; LO: or :HI are open; "
         "in dvr it may carry its own opacity, 300:3000=0.8", "LO:HI[=OPACITY]", flag="--range",
         multiple=True)
     opacity: float = _vopt(0.3, parse_number(float, 0.0, 1.0),
                            "dvr: opacity per voxel of ranges without their own, and at the top "
-                           "of the window ramp", "ALPHA")
+                           "of the ramp used when no range is given", "ALPHA")
     step: float = _vopt(0.5, parse_number(float, 0.05, 4.0),
                         "ray step in voxels (smaller: finer and slower)", "VOXELS")
     smooth: float = _vopt(1.0, parse_number(float, 0.0, 4.0),
@@ -405,17 +406,19 @@ class ScalarMapping:
     window: tuple[float, float]
     iso: float | None
     ranges: tuple[tuple[float, float, float], ...]  # data units, opacity filled in
-    ramp: bool  # dvr with no ranges: opacity ramps over the window
+    # dvr with no ranges: opacity ramps from 0 at the window's middle to --opacity at its top
+    ramp: tuple[float, float] | None
 
     def texel_ranges(self, field: ScalarField) -> list[tuple[float, float, float]] | None:
-        if self.ramp:
+        if self.ramp is not None:
             return None
         if self.mode == "iso" and self.iso is not None:
             return [(field.to_texel(self.iso), 1e30, 1.0)]
         return [(field.to_texel(lo), field.to_texel(hi), a) for lo, hi, a in self.ranges]
 
-    def texel_window(self, field: ScalarField) -> tuple[float, float]:
-        return field.to_texel(self.window[0]), field.to_texel(self.window[1])
+    def texel_ramp(self, field: ScalarField) -> tuple[float, float]:
+        lo, hi = self.ramp if self.ramp is not None else self.window
+        return field.to_texel(lo), field.to_texel(hi)
 
 
 def _fmt(value: float) -> str:
@@ -424,7 +427,9 @@ def _fmt(value: float) -> str:
 
 def resolve_mapping(options: VolumeOptions, field: ScalarField) -> ScalarMapping:
     """Defaults of the issue: window = 1st..99th percentile; iso = the lower end of the first
-    range, else the middle of the window."""
+    range, else the middle of the window. dvr without ranges ramps opacity from the window's
+    middle (where the default iso surface lies) to its top, so it shows what iso shows, through
+    itself, rather than fogging the whole volume with its commonest values."""
     if options.window is not None:
         window = options.window
     else:
@@ -448,14 +453,16 @@ def resolve_mapping(options: VolumeOptions, field: ScalarField) -> ScalarMapping
             warnings.warn(f"{field.source or 'volume'}: --iso {_fmt(iso)} is outside the data's "
                           f"values {_fmt(field.value_lo)}..{_fmt(field.value_hi)}: the picture "
                           "is empty or one block", VolumeWarning, stacklevel=3)
-    else:
-        ranges_used = tuple((lo, hi) for lo, hi, _ in ranges) or ((window[0], math.inf),)
+    ramp = None
+    if options.mode == "dvr":
+        if not ranges:
+            ramp = (0.5 * (window[0] + window[1]), window[1])
+        ranges_used = tuple((lo, hi) for lo, hi, _ in ranges) or ((ramp[0], math.inf),)
     if not any(lo <= field.value_hi and hi >= field.value_lo for lo, hi in ranges_used):
         warnings.warn(f"{field.source or 'volume'}: no voxel value lies in the chosen ranges "
                       f"(the data spans {_fmt(field.value_lo)}..{_fmt(field.value_hi)}): the "
                       "picture is empty", VolumeWarning, stacklevel=3)
-    return ScalarMapping(options.mode, window, iso, ranges,
-                         ramp=options.mode == "dvr" and not ranges)
+    return ScalarMapping(options.mode, window, iso, ranges, ramp)
 
 
 def _touching(lo: np.ndarray, hi: np.ndarray, field: ScalarField,
@@ -464,8 +471,8 @@ def _touching(lo: np.ndarray, hi: np.ndarray, field: ScalarField,
     lo = lo.astype(np.float64) / TEXEL_MAX
     hi = hi.astype(np.float64) / TEXEL_MAX
     spans = mapping.texel_ranges(field)
-    if spans is None:  # the dvr ramp: opacity above the window's lower end
-        return hi > mapping.texel_window(field)[0], np.zeros(lo.shape, dtype=bool)
+    if spans is None:  # the dvr ramp: opacity above its lower end
+        return hi > mapping.texel_ramp(field)[0], np.zeros(lo.shape, dtype=bool)
     touches = np.zeros(lo.shape, dtype=bool)
     inside = np.zeros(lo.shape, dtype=bool)
     for r_lo, r_hi, _ in spans:
@@ -545,7 +552,7 @@ class VolumeRenderer(Renderer):
             box=self.box, mode=options.mode, composite=options.composite,
             smoothed=self.field.smoothed(options.smooth) if options.smooth > 0 else None,
             ranges=self.mapping.texel_ranges(self.field),
-            window=self.mapping.texel_window(self.field), opacity=options.opacity,
+            ramp=self.mapping.texel_ramp(self.field), opacity=options.opacity,
             step=options.step)
 
     def scene_pass(self):

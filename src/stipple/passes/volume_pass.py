@@ -47,13 +47,14 @@ class VolumePass:
 
     def __init__(self, ctx, field, style: Style, *, occupancy: np.ndarray, box: np.ndarray,
                  mode: str, composite: bool, smoothed: np.ndarray | None,
-                 ranges: list[tuple[float, float, float]] | None, window: tuple[float, float],
+                 ranges: list[tuple[float, float, float]] | None, ramp: tuple[float, float],
                  opacity: float, step: float):
         """``field`` is a ``stipple.volume.ScalarField``; ``occupancy`` [z, y, x] uint8 per
         brick (255: rays sample it); ``box`` the proxy box in texture coordinates;
         ``smoothed``, texels like the field's to take normals from (None: the field's own);
         ``ranges``
-        (texel units, opacity) or None for the DVR opacity ramp over ``window``."""
+        (texel units, opacity) or None for the DVR opacity ramp: 0 at ``ramp[0]``,
+        ``opacity`` from ``ramp[1]`` up."""
         import moderngl
 
         self.ctx, self.field, self.style = ctx, field, style
@@ -106,7 +107,7 @@ class VolumePass:
             "u_max_steps": int(np.ceil(diagonal / step)) + 4,
             "u_ranges": [tuple(float(v) for v in row) for row in packed],
             "u_range_count": min(len(ranges or []), MAX_RANGES),
-            "u_window": tuple(float(w) for w in window),
+            "u_ramp": tuple(float(w) for w in ramp),
             "u_opacity": float(opacity),
             "t_volume": VOLUME_UNIT,
             "t_bricks": BRICK_UNIT,

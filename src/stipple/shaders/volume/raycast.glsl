@@ -12,7 +12,7 @@
 // bisection and shaded from the gradient like a surface; DVR_MODE, front-to-back compositing
 // of shade and opacity with early ray termination, then one stipple test per pixel at the
 // position where the accumulated opacity reaches one half (COMPOSITE: a stipple test per
-// sample instead, composited into greys). DVR_RAMP: no ranges, opacity ramps over the window.
+// sample instead, composited into greys). DVR_RAMP: no ranges, opacity ramps up over u_ramp.
 //
 // Empty space is skipped brick by brick: t_bricks holds one texel per brick (1: the brick may
 // hold something this mode draws, 0: nothing), from a min/max grid computed on the CPU.
@@ -50,7 +50,7 @@ uniform float u_step;             // ray step in voxels
 uniform int u_max_steps;
 uniform vec3 u_ranges[MAX_RANGES];// lo, hi (texel units) and opacity per reference voxel
 uniform int u_range_count;
-uniform vec2 u_window;            // DVR_RAMP: opacity 0 at x, u_opacity at y (texel units)
+uniform vec2 u_ramp;              // DVR_RAMP: opacity 0 at x, u_opacity from y (texel units)
 uniform float u_opacity;
 
 uniform sampler3D t_volume;       // normalised scalar, trilinear
@@ -114,7 +114,7 @@ vec3 facing_normal(vec3 covector, vec3 view_dir, vec3 fallback) {
 #if defined DVR_MODE
 float opacity_of(float v) {
 #if defined DVR_RAMP
-    return u_opacity * clamp((v - u_window.x) / (u_window.y - u_window.x), 0.0, 1.0);
+    return u_opacity * clamp((v - u_ramp.x) / (u_ramp.y - u_ramp.x), 0.0, 1.0);
 #else
     float alpha = 0.0;
     for (int i = 0; i < u_range_count; ++i) {
