@@ -19,11 +19,23 @@ import time
 from typing import Callable
 
 from .camera import Camera, parse_size
+from .errors import StippleError, UsageError
 from .gpu.context import capabilities
-from .io.mesh import bunny
+from .io.mesh import MeshData, bunny, mesh_from_arrays
 from .render import Renderer, SurfaceRenderer, resolve
 
 PLAIN = "plain"
+
+# The dense case: an icosphere of 20 * 4^8 = 1,310,720 triangles, where per-vertex work dominates
+# and a per-pixel pass weighs less.
+DENSE_SUBDIVISIONS = 8
+CASES = ("bunny", "dense")
+
+# Added-cost targets on llvmpipe, (t_mode - t_stipple) / t_plain, per case (issue 3).
+TARGETS = {
+    "bunny": {"silhouettes": 0.6, "tangent:8": 1.0, "analytic": 0.35},
+    "dense": {"silhouettes": 0.25, "tangent:8": 1.0, "analytic": 0.35},
+}
 
 
 def summarize(samples: list[float]) -> dict[str, float]:
@@ -87,37 +99,112 @@ def surface_modes(base_size: tuple[int, int]) -> dict[str, dict]:
         PLAIN: {"tone": "plain"},
         "stipple": {},
         "stipple-linear": {"noise_filter": "linear"},
+        "silhouettes": {"silhouettes": True},
+        "ssaa:2": {"aa": "ssaa:2"},
+        "ssaa:3": {"aa": "ssaa:3"},
+        "ssaa:4": {"aa": "ssaa:4"},
+        "msaa:4": {"aa": "msaa:4"},
+        "tangent:4": {"aa": "tangent:4"},
+        "tangent:8": {"aa": "tangent:8"},
+        "tangent:16": {"aa": "tangent:16"},
+        "analytic": {"aa": "analytic"},
+        "analytic-linear": {"aa": "analytic", "noise_filter": "linear"},
+        "charcoal-preset": {"style": "charcoal"},
     }
 
 
-def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int, progress: bool) -> dict:
-    renderers = {}
-    for mode, overrides in surface_modes(size).items():
-        style, camera = resolve("stipple", Camera(size=size), **overrides)
-        renderers[mode] = SurfaceRenderer(mesh, style, camera)
-    tick = (lambda: print(".", end="", file=sys.stderr, flush=True)) if progress else None
+def time_passes(renderers: dict[str, Renderer], repeat: int) -> dict[str, dict]:
+    """Each pass of each mode timed on its own (``finish`` after every pass), interleaved:
+    median ms, the megapixels it writes, and ms per megapixel."""
+    samples: dict[str, dict[str, list[float]]] = {
+        name: {stage: [] for stage, _run, _mp in r.passes()} for name, r in renderers.items()}
+    for _ in range(repeat):
+        for name, renderer in renderers.items():
+            renderer.finish()
+            for stage, run, _mp in renderer.passes():
+                start = time.perf_counter()
+                run()
+                renderer.finish()
+                samples[name][stage].append(time.perf_counter() - start)
+    out = {}
+    for name, renderer in renderers.items():
+        out[name] = {}
+        for stage, _run, megapixels in renderer.passes():
+            median = statistics.median(samples[name][stage]) * 1000
+            out[name][stage] = {"median_ms": round(median, 3),
+                                "megapixels": round(megapixels, 3),
+                                "ms_per_megapixel": round(median / megapixels, 3)}
+    return out
+
+
+def dense_mesh() -> MeshData:
+    import trimesh
+    sphere = trimesh.creation.icosphere(subdivisions=DENSE_SUBDIVISIONS)
+    return mesh_from_arrays(sphere.vertices, sphere.faces,
+                            source=f"icosphere({DENSE_SUBDIVISIONS})")
+
+
+def check_targets(case: str, modes: dict[str, dict]) -> dict[str, dict]:
+    out = {}
+    for mode, target in TARGETS.get(case, {}).items():
+        if mode in modes and "added_cost" in modes[mode]:
+            cost = modes[mode]["added_cost"]
+            out[mode] = {"added_cost": cost, "target": target, "met": cost <= target}
+    return out
+
+
+def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int, progress: bool,
+                  modes: dict[str, dict] | None = None) -> dict:
+    renderers, skipped = {}, {}
+    modes = modes if modes is not None else surface_modes(size)
     try:
+        for mode, overrides in modes.items():
+            overrides = dict(overrides)
+            preset = overrides.pop("style", "stipple")
+            style, camera = resolve(preset, Camera(size=size), **overrides)
+            try:
+                renderers[mode] = SurfaceRenderer(mesh, style, camera)
+            except StippleError as exc:  # e.g. msaa without sample shading: say so
+                if mode in (PLAIN, "stipple"):
+                    raise
+                skipped[mode] = str(exc)
+        tick = (lambda: print(".", end="", file=sys.stderr, flush=True)) if progress else None
         samples = time_interleaved(renderers, repeat, tick)
+        passes = time_passes(renderers, max(3, repeat // 3))
         extra = time_readback(renderers["stipple"], max(3, repeat // 3))
     finally:
         for renderer in renderers.values():
             renderer.release()
     if progress:
         print(file=sys.stderr)
-    return {"mesh": name, "triangles": mesh.triangle_count, "modes": mode_report(samples),
-            **extra}
+    report = mode_report(samples)
+    for mode, entry in report.items():
+        entry["passes"] = passes[mode]
+    result = {"mesh": name, "triangles": mesh.triangle_count, "modes": report,
+              "targets": check_targets(name, report), **extra}
+    if skipped:
+        result["skipped"] = skipped
+    return result
 
 
-def run_bench(repeat: int = 15, size: str = "1600x1200", progress: bool = False) -> dict:
+def run_bench(repeat: int = 15, size: str = "1600x1200", progress: bool = False,
+              cases: tuple[str, ...] = CASES) -> dict:
     dims = parse_size(size)
+    unknown = [c for c in cases if c not in CASES]
+    if unknown:
+        raise UsageError(f"--case must be one of {', '.join(CASES)} or all, got {unknown[0]!r}")
     caps = capabilities()
+    meshes = {"bunny": bunny, "dense": dense_mesh}
     report = {
         "renderer": caps.renderer,
         "gl_version": caps.version,
         "python": platform.python_version(),
         "size": f"{dims[0]}x{dims[1]}",
         "repeat": repeat,
-        "timing": "wall clock around ctx.finish(), modes interleaved",
-        "cases": [bench_surface(bunny(), "bunny", dims, repeat, progress)],
+        "timing": "wall clock around ctx.finish(), modes interleaved; passes timed alone with "
+                  "finish() after each",
+        "added_cost": "(t_mode - t_stipple) / t_plain",
+        "cases": [bench_surface(meshes[case](), case, dims, repeat, progress)
+                  for case in cases],
     }
     return report

@@ -189,14 +189,17 @@ def styles_command():
 @click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
               help="also write the JSON here")
-def bench_command(repeat: int, size: str, output: Path | None):
+@click.option("--case", "case", default="all", show_default=True, metavar="bunny|dense|all",
+              help="the built-in bunny, a 1.3-million-triangle icosphere, or both")
+def bench_command(repeat: int, size: str, output: Path | None, case: str):
     """Time the render modes (JSON with medians, spreads and ratios)."""
     import json
 
-    from .bench import run_bench
+    from .bench import CASES, run_bench
     from .image import write_atomically
 
-    report = run_bench(repeat=repeat, size=size, progress=sys.stderr.isatty())
+    cases = CASES if case == "all" else (case,)
+    report = run_bench(repeat=repeat, size=size, progress=sys.stderr.isatty(), cases=cases)
     text = json.dumps(report, indent=2)
     if output is not None:
         write_atomically(output, (text + "\n").encode())

@@ -50,6 +50,11 @@ def check_size(size: tuple[int, int]) -> None:
                          f"{limit} pixels a side")
 
 
+def _megapixels(box: tuple[int, int, int, int] | None, size: tuple[int, int]) -> float:
+    width, height = (box[2], box[3]) if box is not None else size
+    return width * height / 1e6
+
+
 def check_supersampled_size(size: tuple[int, int], factor: int) -> None:
     """``--aa ssaa:K`` renders K times larger: refuse, with what to do instead, when that is
     beyond the driver."""
@@ -108,6 +113,7 @@ class Renderer:
         # The framing and the noise scale are those of the output picture, so a G-buffer K
         # times larger (ssaa) keeps dot sizes and line widths in output pixels.
         self.framing = frame(camera, centre, radius)
+        self.centre, self.radius = np.asarray(centre, dtype=np.float64), float(radius)
         self.noise_scale = noise_scale_for(style, self.framing.pixels_per_unit, dpi)
         self.aa_kind, self.aa_count = aa_mode(style.aa)
         self.scale = self.aa_count if self.aa_kind == "ssaa" else 1
@@ -120,22 +126,28 @@ class Renderer:
         self.line_pixels = (length_to_pixels(style.line_width, dpi, "--line-width")
                             if style.silhouettes else 0.0)
         self.gbuffer = GBuffer(self.ctx, self.render_size, samples=samples)
-        self._make_post_passes(samples)
+        self.msaa_resolve = self.silhouette = self.ssaa_resolve = None
+        self._post_made = False
 
-    def _make_post_passes(self, samples: int) -> None:
-        """The passes after the scene pass, made once: msaa resolve -> silhouettes -> ssaa
-        resolve, each only where the style asks for it."""
+    def _make_post_passes(self) -> None:
+        """The passes after the scene pass, made once, on the first frame (the subclass has
+        made its scene pass by then): msaa resolve -> silhouettes -> ssaa resolve, each only
+        where the style asks for it."""
         from .passes.resolve_pass import MultisampleResolve, SupersampleResolve
         from .passes.silhouette_pass import SilhouettePass
 
         style = self.style
-        self.msaa_resolve = self.silhouette = self.ssaa_resolve = None
+        samples = self.gbuffer.samples
+        self._post_made = True
         if samples:
             self.msaa_resolve = MultisampleResolve(self.ctx, samples, self.render_size,
                                                    style.transparent, style.silhouettes)
         if style.silhouettes:
+            # scene passes that put the view depth in the normal's alpha save a fetch per tap
+            from_texture = not getattr(self.scene_pass(), "writes_view_depth", False)
             self.silhouette = SilhouettePass(self.ctx, style, self.render_size,
-                                             self.line_pixels * self.scale)
+                                             self.line_pixels * self.scale,
+                                             depth_from_texture=from_texture)
         if self.scale > 1:
             self.ssaa_resolve = SupersampleResolve(self.ctx, self.scale, self.camera.size,
                                                    style.transparent)
@@ -143,23 +155,55 @@ class Renderer:
     def scene_pass(self):
         raise NotImplementedError
 
+    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """An object-space box holding everything the scene pass draws: by default the cube
+        around the bounding sphere; subclasses may give a tighter one."""
+        return self.centre - self.radius, self.centre + self.radius
+
+    def screen_box(self, margin: int = 0, scale: int = 1) -> tuple[int, int, int, int] | None:
+        """The G-buffer pixels (x, y, width, height) the object can cover, grown by ``margin``,
+        or with ``scale`` the output pixels holding them: post passes that have nothing to do
+        on bare paper are scissored to it. None where the box reaches behind the camera (then
+        the whole picture)."""
+        lo, hi = (np.asarray(v, dtype=np.float64) for v in self.object_bounds())
+        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])
+        clip = corners @ (self.framing.projection @ self.framing.model_view).T
+        if (clip[:, 3] <= 1e-9).any():
+            return None
+        ndc = clip[:, :2] / clip[:, 3:4]
+        size = np.array(self.render_size, dtype=np.float64)
+        pixels = (ndc * 0.5 + 0.5) * size
+        x0, y0 = np.floor((np.maximum(pixels.min(axis=0) - margin, 0)) / scale).astype(int)
+        x1, y1 = np.ceil(np.minimum(pixels.max(axis=0) + margin, size) / scale).astype(int)
+        if x1 <= x0 or y1 <= y0:
+            return (0, 0, 0, 0)
+        return int(x0), int(y0), int(x1 - x0), int(y1 - y0)
+
     def passes(self) -> list[tuple[str, Callable[[], None], float]]:
         """The frame as (pass name, run it, megapixels it writes), in order: ``draw`` runs them,
         the benchmark times them one by one."""
+        if not self._post_made:
+            self._make_post_passes()
         megapixels = self.render_size[0] * self.render_size[1] / 1e6
         stages = [("scene", self._scene, megapixels)]
+        # Post passes are scissored to the object's box on screen: bare paper needs no work.
         if self.msaa_resolve is not None:
-            stages.append(("msaa_resolve", lambda: self.msaa_resolve.render(self.gbuffer),
-                           megapixels))
+            box = self.screen_box(margin=1)
+            stages.append(("msaa_resolve", lambda box=box: self.msaa_resolve.render(self.gbuffer, box),
+                           _megapixels(box, self.render_size)))
         if self.silhouette is not None:
             gbuffer = self.msaa_resolve.target if self.msaa_resolve is not None else self.gbuffer
+            box = self.screen_box(margin=sum(self.silhouette.reach) + 1)
             stages.append(("silhouettes",
-                           lambda: self.silhouette.render(gbuffer, self.framing), megapixels))
+                           lambda box=box: self.silhouette.render(gbuffer, self.framing, box),
+                           _megapixels(box, self.render_size)))
         if self.ssaa_resolve is not None:
-            colour = (self.silhouette.output if self.silhouette is not None
-                      else self.gbuffer.colour)
-            stages.append(("ssaa_resolve", lambda: self.ssaa_resolve.render(colour),
-                           self.camera.size[0] * self.camera.size[1] / 1e6))
+            line_margin = sum(self.silhouette.reach) if self.silhouette is not None else 0
+            box = self.screen_box(margin=line_margin + self.scale, scale=self.scale)
+            stages.append(("ssaa_resolve",
+                           lambda box=box: self.ssaa_resolve.render(self.gbuffer.colour, box),
+                           _megapixels(box, self.camera.size)))
         return stages
 
     def _scene(self) -> None:
@@ -179,10 +223,10 @@ class Renderer:
 
     def output_texture(self):
         """The RGBA8 texture holding the finished picture (paper brightness, coverage)."""
+        if not self._post_made:
+            self._make_post_passes()
         if self.ssaa_resolve is not None:
             return self.ssaa_resolve.output
-        if self.silhouette is not None:
-            return self.silhouette.output
         if self.msaa_resolve is not None:
             return self.msaa_resolve.target.colour
         return self.gbuffer.colour
@@ -219,6 +263,9 @@ class SurfaceRenderer(Renderer):
 
     def scene_pass(self):
         return self.surface
+
+    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.mesh.positions.min(axis=0), self.mesh.positions.max(axis=0)
 
     def release(self) -> None:
         self.surface.release()

@@ -7,7 +7,9 @@ import moderngl
 
 
 class GBuffer:
-    """Colour (RGBA8: paper brightness and coverage), normal (RGBA16F), depth (32-bit float)."""
+    """Colour (RGBA8: paper brightness and coverage), normal (RGBA16F: camera-space normal, and
+    in alpha 0 on paper, elsewhere the view depth -z_camera where the scene pass has
+    ``writes_view_depth`` set, else any positive value), depth (the depth buffer)."""
 
     def __init__(self, ctx, size: tuple[int, int], *, normals: bool = True, samples: int = 0):
         """``samples`` > 0 makes multisample targets (``--aa msaa:K``), read with texelFetch

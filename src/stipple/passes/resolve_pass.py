@@ -29,10 +29,14 @@ class SupersampleResolve:
         self.framebuffer = ctx.framebuffer(color_attachments=[self.output])
         self.transparent = transparent
 
-    def render(self, source) -> None:
-        """``source``: an RGBA8 texture ``factor`` times the output size."""
+    def render(self, source, box: tuple[int, int, int, int] | None = None) -> None:
+        """``source``: an RGBA8 texture ``factor`` times the output size; ``box``: the output
+        pixels (x, y, width, height) that can differ from bare paper, None for all."""
         ctx = self.ctx
         self.framebuffer.use()
+        if box is not None:  # paper outside, filtered picture inside
+            self.framebuffer.clear(1.0, 1.0, 1.0, 0.0)
+            ctx.scissor = box
         ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
         source.filter = (moderngl.LINEAR, moderngl.LINEAR)
         source.repeat_x = source.repeat_y = False
@@ -40,6 +44,7 @@ class SupersampleResolve:
         set_uniforms(self.program, {"t_colour": SOURCE_UNIT,
                                     "u_straight_alpha": self.transparent})
         self.vao.render(moderngl.TRIANGLES, vertices=3)
+        ctx.scissor = None
 
     def release(self) -> None:
         for obj in (self.vao, self.framebuffer, self.output):
@@ -64,9 +69,14 @@ class MultisampleResolve:
         self.framebuffer = framebuffer
         self.transparent = transparent
 
-    def render(self, source: GBuffer) -> None:
+    def render(self, source: GBuffer, box: tuple[int, int, int, int] | None = None) -> None:
+        """``box``: the pixels (x, y, width, height) the object can cover, None for all."""
         ctx = self.ctx
         self.framebuffer.use()
+        if box is not None:  # bare paper outside
+            self.target.clear()
+            self.framebuffer.use()
+            ctx.scissor = box
         ctx.disable(moderngl.BLEND | moderngl.CULL_FACE)
         values = {"t_colour_ms": SOURCE_UNIT, "u_straight_alpha": self.transparent}
         source.colour.use(SOURCE_UNIT)
@@ -81,6 +91,7 @@ class MultisampleResolve:
             ctx.disable(moderngl.DEPTH_TEST)
         set_uniforms(self.program, values)
         self.vao.render(moderngl.TRIANGLES, vertices=3)
+        ctx.scissor = None
         if self.geometry:
             ctx.depth_func = "<"
 

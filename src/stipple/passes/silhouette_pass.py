@@ -1,10 +1,13 @@
-"""Silhouette pass (paper section 4): reads a G-buffer (colour, normal, depth); writes the colour
-with outlines and creases darkened into its own RGBA8 texture of the same size.
+"""Silhouette pass (paper section 4): reads a G-buffer's normal and view depth; darkens its
+colour target in place, with blending, where outlines and creases are.
 
 Edges come from differences of the normal and of depth between the pixels ``reach`` before and
 after each pixel, along x and y (shaders/lib/edges.glsl). The line is ``line_pixels`` wide in
 the G-buffer's pixels: a caller that renders K times larger (ssaa) passes K times the width, so
 lines keep their width in output pixels.
+
+The view depth is read from the normal target's alpha when the scene pass writes it there
+(``writes_view_depth``), otherwise from the depth buffer (one more fetch per neighbour).
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from ..gpu.programs import program, set_uniforms
 from ..style import Style
 from .gbuffer import GBuffer
 
-COLOUR_UNIT, NORMAL_UNIT, DEPTH_UNIT = 4, 5, 6
+NORMAL_UNIT, DEPTH_UNIT = 5, 6
 
 
 def line_reach(line_pixels: float) -> tuple[int, int]:
@@ -27,36 +30,69 @@ def line_reach(line_pixels: float) -> tuple[int, int]:
     return width // 2, width - width // 2
 
 
+def view_uniforms(projection: np.ndarray) -> dict[str, tuple[float, ...]]:
+    """Constants that turn a pixel and its depth back into a camera-space position
+    (lib/edges.glsl), for the symmetric perspective and orthographic projections of
+    ``stipple.camera``."""
+    p = projection
+    if p[3, 2] != 0:  # perspective: view depth = P23 / (ndc_z + P22); view xy scale with it
+        to_distance, perspective = (p[2, 3], 0.0, p[2, 2], 1.0), 1.0
+    else:             # orthographic: view depth = (P23 - ndc_z) / P22
+        to_distance, perspective = (p[2, 3], -1.0, p[2, 2], 0.0), 0.0
+    return {"u_depth_to_distance": tuple(float(v) for v in to_distance),
+            "u_ndc_to_view": (1.0 / float(p[0, 0]), 1.0 / float(p[1, 1]), perspective)}
+
+
 class SilhouettePass:
     shader = "post/silhouette.glsl"
 
-    def __init__(self, ctx, style: Style, size: tuple[int, int], line_pixels: float):
+    def __init__(self, ctx, style: Style, size: tuple[int, int], line_pixels: float, *,
+                 depth_from_texture: bool = False):
         self.ctx, self.style, self.size = ctx, style, size
-        self.program = program(ctx, self.shader)
-        self.vao = ctx.vertex_array(self.program, [])
-        self.output = ctx.texture(size, 4, dtype="f1")
-        self.output.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self.framebuffer = ctx.framebuffer(color_attachments=[self.output])
+        self.depth_from_texture = depth_from_texture
         self.reach = line_reach(line_pixels)
+        self.program = program(ctx, self.shader, {"DEPTH_FROM_TEXTURE": depth_from_texture})
+        self.vao = ctx.vertex_array(self.program, [])
+        self._framebuffers: dict[int, object] = {}
 
-    def render(self, source: GBuffer, framing: Framing) -> None:
+    def framebuffer_for(self, target: GBuffer):
+        """The colour target alone (the normal it reads must not be attached)."""
+        key = id(target.colour)
+        if key not in self._framebuffers:
+            self._framebuffers[key] = self.ctx.framebuffer(color_attachments=[target.colour])
+        return self._framebuffers[key]
+
+    def render(self, source: GBuffer, framing: Framing,
+               box: tuple[int, int, int, int] | None = None) -> None:
+        """``box``: the pixels (x, y, width, height) that can hold lines; None for all."""
         ctx = self.ctx
-        self.framebuffer.use()
-        ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
-        source.colour.use(COLOUR_UNIT)
+        self.framebuffer_for(source).use()
+        if box is not None:
+            ctx.scissor = box
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = (moderngl.DST_COLOR, moderngl.ZERO,
+                          moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
         source.normal.use(NORMAL_UNIT)
-        source.depth.use(DEPTH_UNIT)
-        set_uniforms(self.program, {
-            "t_colour": COLOUR_UNIT, "t_normal": NORMAL_UNIT, "t_depth": DEPTH_UNIT,
-            "u_inverse_projection": tuple(np.linalg.inv(framing.projection).T.flatten()),
+        values = {
+            "t_normal": NORMAL_UNIT,
+            **view_uniforms(framing.projection),
             "u_target_size": tuple(float(v) for v in self.size),
             "u_reach": self.reach,
             "u_edge_normal": self.style.edge_normal,
             "u_edge_depth": self.style.edge_depth,
             "u_line_darkness": self.style.line_darkness,
-        })
+        }
+        if self.depth_from_texture:
+            source.depth.use(DEPTH_UNIT)
+            values["t_depth"] = DEPTH_UNIT
+        set_uniforms(self.program, values)
         self.vao.render(moderngl.TRIANGLES, vertices=3)
+        ctx.disable(moderngl.BLEND)
+        ctx.blend_func = moderngl.DEFAULT_BLENDING
+        ctx.scissor = None
 
     def release(self) -> None:
-        for obj in (self.vao, self.framebuffer, self.output):
+        for obj in (self.vao, *self._framebuffers.values()):
             obj.release()
+        self._framebuffers.clear()

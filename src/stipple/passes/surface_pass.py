@@ -59,6 +59,7 @@ def bind_noise(ctx, prog, style: Style, noise_scale: float) -> None:
 
 class SurfacePass:
     shader = "surface/surface.glsl"
+    writes_view_depth = True  # the normal target's alpha holds -z_camera (see GBuffer)
 
     def __init__(self, ctx, mesh: MeshData, style: Style):
         self.ctx = ctx

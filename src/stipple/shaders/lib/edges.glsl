@@ -3,49 +3,62 @@
 // outlines.
 //
 // A pixel p lies on a line when the pixels u_reach.x before and u_reach.y after it, along x or
-// along y, are separated by an edge: that is a central difference when the two reaches are
-// equal, and the line is u_reach.x + u_reach.y pixels wide, centred on the edge.
+// along y, are separated by an edge: a central difference when the two reaches are equal; the
+// line is u_reach.x + u_reach.y pixels wide, centred on the edge.
 //
 // Between two pixels a and b there is an edge when
 //   - one is covered and the other is paper (the outer silhouette);
 //   - their unit normals differ by more than u_edge_normal (creases);
-//   - each lies off the other's tangent plane by more than u_edge_depth times its depth
+//   - one lies off the other's tangent plane by more than u_edge_depth times the depth
 //     (occlusions). Measuring depth off the tangent plane, not along the view ray, gives a
 //     plane seen at any grazing angle no false edges; dividing by the depth makes the
 //     threshold scale with distance.
+//
+// The view depth comes from the normal target's alpha, one fetch per pixel (scene passes with
+// ``writes_view_depth``), or with DEPTH_FROM_TEXTURE from the depth buffer, a second fetch.
 
-uniform sampler2D t_normal;          // camera-space normal; alpha 0 on paper
-uniform sampler2D t_depth;           // window-space depth (comparison off)
-uniform mat4 u_inverse_projection;
-uniform vec2 u_target_size;          // pixels of the G-buffer
+uniform sampler2D t_normal;   // camera-space normal; alpha 0 on paper, else the view depth
+uniform vec2 u_target_size;   // pixels of the G-buffer
+uniform vec3 u_ndc_to_view;   // view xy = ndc xy * u_ndc_to_view.xy * (depth if .z = 1)
 uniform ivec2 u_reach;
 uniform float u_edge_normal;
 uniform float u_edge_depth;
 
+#if defined DEPTH_FROM_TEXTURE
+uniform sampler2D t_depth;         // window-space depth (comparison off)
+uniform vec4 u_depth_to_distance;  // view depth = (x + y ndc_z) / (z + w ndc_z)
+
+float view_depth(ivec2 pixel, vec4 normal) {
+    float ndc_z = texelFetch(t_depth, pixel, 0).r * 2.0 - 1.0;
+    return (u_depth_to_distance.x + u_depth_to_distance.y * ndc_z)
+         / (u_depth_to_distance.z + u_depth_to_distance.w * ndc_z);
+}
+#else
+float view_depth(ivec2 pixel, vec4 normal) {
+    return normal.a;
+}
+#endif
+
+// The camera-space position of a pixel's surface point at view depth ``depth``.
 vec3 view_position(ivec2 pixel, float depth) {
-    vec3 ndc = vec3((vec2(pixel) + 0.5) / u_target_size, depth) * 2.0 - 1.0;
-    vec4 position = u_inverse_projection * vec4(ndc, 1.0);
-    return position.xyz / position.w;
+    vec2 ndc_xy = (vec2(pixel) + 0.5) / u_target_size * 2.0 - 1.0;
+    return vec3(ndc_xy * u_ndc_to_view.xy * mix(1.0, depth, u_ndc_to_view.z), -depth);
 }
 
+// Written without early returns: a software rasteriser runs every branch that the pixels of
+// one SIMD group disagree on, so computing everything and selecting is the cheaper form.
 bool edge_between(ivec2 a, ivec2 b) {
     vec4 normal_a = texelFetch(t_normal, a, 0);
     vec4 normal_b = texelFetch(t_normal, b, 0);
-    bool covered_a = normal_a.a > 0.5;
-    if (covered_a != (normal_b.a > 0.5)) {
-        return true;
-    }
-    if (!covered_a) {
-        return false;
-    }
-    if (distance(normal_a.xyz, normal_b.xyz) > u_edge_normal) {
-        return true;
-    }
-    vec3 position_a = view_position(a, texelFetch(t_depth, a, 0).r);
-    vec3 position_b = view_position(b, texelFetch(t_depth, b, 0).r);
-    vec3 between = position_b - position_a;
+    float depth_a = view_depth(a, normal_a);
+    float depth_b = view_depth(b, normal_b);
+    vec3 between = view_position(b, depth_b) - view_position(a, depth_a);
     float off_plane = max(abs(dot(normal_a.xyz, between)), abs(dot(normal_b.xyz, between)));
-    return off_plane > u_edge_depth * min(-position_a.z, -position_b.z);
+    bool covered_a = normal_a.a > 0.0;
+    bool covered_b = normal_b.a > 0.0;
+    bool crease = distance(normal_a.xyz, normal_b.xyz) > u_edge_normal;
+    bool occlusion = off_plane > u_edge_depth * min(depth_a, depth_b);
+    return (covered_a != covered_b) || (covered_a && covered_b && (crease || occlusion));
 }
 
 // 1.0 where pixel p lies on a line, 0.0 elsewhere.

@@ -15,13 +15,16 @@ layout(location = 1) in vec3 a_normal;
 out vec3 v_object_pos;
 out vec3 v_normal;
 out float v_shade;
+out float v_distance;
 
 void main() {
     v_object_pos = a_position;
     v_normal = u_normal_matrix * a_normal;
     // Gouraud shading: lit once per vertex; only used when VERTEX_SHADING is defined.
     v_shade = illumination(v_normal);
-    gl_Position = u_projection * (u_model_view * vec4(a_position, 1.0));
+    vec4 view = u_model_view * vec4(a_position, 1.0);
+    v_distance = -view.z;
+    gl_Position = u_projection * view;
 }
 #endif
 
@@ -29,6 +32,7 @@ void main() {
 in vec3 v_object_pos;
 in vec3 v_normal;
 in float v_shade;
+in float v_distance;  // view depth, -z in camera space
 
 layout(location = 0) out vec4 o_colour;
 layout(location = 1) out vec4 o_normal;
@@ -46,6 +50,8 @@ void main() {
 #endif
     float paper = stippled_paper(v_object_pos, normal, shade);
     o_colour = vec4(vec3(paper), 1.0);
-    o_normal = vec4(normal, 1.0);
+    // the view depth rides in the normal's alpha (0 on paper): the silhouette pass reads one
+    // texel per neighbour instead of two
+    o_normal = vec4(normal, v_distance);
 }
 #endif
