@@ -1,4 +1,5 @@
-"""``stipple demo``: the built-in samples in every preset, into one folder."""
+"""``stipple demo``: the built-in samples into one folder: the bunny in every preset, and the
+stent CT as an iso surface and by direct volume rendering."""
 
 from __future__ import annotations
 
@@ -22,4 +23,10 @@ def run_demo(folder: Path, size: str = "1600x1200") -> list[Path]:
     for name in preset_names():
         image = render(mesh, name, size=(width, height))
         written.append(image.save(folder / f"bunny-{name}.png"))
+    from .volume import STENT_VIEWS, prepare_field, render_volume, stent_ct
+
+    field = prepare_field(stent_ct())  # loaded and normalised once for both views
+    for name, view in STENT_VIEWS.items():
+        image = render_volume(field, size=(width, height), **view)
+        written.append(image.save(folder / f"{name}.png"))
     return written

@@ -587,6 +587,29 @@ def as_volume(source: Any, *, shape=None, dtype=None, endian: str = "little", sp
                      "path, a [z, y, x] array or a stipple Volume")
 
 
+def stent_ct():
+    """The built-in CT of an abdomen with an aortic stent graft (stipple/data/NOTICE.md)."""
+    from importlib import resources
+
+    from .io.volume import load_volume
+
+    with resources.as_file(resources.files("stipple").joinpath("data", "stent.nrrd")) as path:
+        volume = load_volume(path)
+    volume.source = "built-in stent CT"
+    return volume
+
+
+# Views of the built-in stent CT that read well (the demo, docs/volumes.md). Values: about 0 fat,
+# 125 soft tissue, 250-450 contrast-filled vessels and spongy bone, 600 and up cortical bone,
+# calcifications and the stent's wires (see stipple/data/NOTICE.md).
+STENT_VIEWS = {
+    # the stent graft's wire frame and the calcified plaque beside it, outlined
+    "stent-iso": dict(ranges=["600:"], silhouettes=True, zoom=1.3),
+    # the contrast-filled aorta as a faint cloud, with the stent and bone opaque inside it
+    "stent-dvr": dict(mode="dvr", ranges=["250:600=0.02", "600:=1.0"], zoom=1.3),
+}
+
+
 class _Progress:
     """Progress on stderr (rich), shown only when the render looks like taking a while."""
 
@@ -629,8 +652,9 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
     """Render a scalar volume as a stipple drawing.
 
     ``source`` is a volume file (NRRD, NIfTI, DICOM file or folder, .npy/.npz, raw with
-    ``shape``/``dtype``/``endian``), a [z, y, x] array or a ``Volume``. Keyword overrides set
-    single VolumeOptions, Style or Camera fields::
+    ``shape``/``dtype``/``endian``), a [z, y, x] array, a ``Volume``, or a ``ScalarField``
+    from ``prepare_field`` (to draw several views without preparing it again). Keyword
+    overrides set single VolumeOptions, Style or Camera fields::
 
         render_volume("ct.nrrd", mode="dvr", ranges=["300:3000=0.8"], view=(30, 10))
 
@@ -645,9 +669,12 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
     style, camera = resolve(style, camera, **rest)
     if dpi is not None and not (dpi > 0):
         raise UsageError(f"--dpi must be positive, got {dpi}")
-    volume = as_volume(source, shape=shape, dtype=dtype, endian=endian, spacing=spacing,
-                       series=series)
-    renderer = VolumeRenderer(volume, style, camera, options, dpi)
+    if isinstance(source, ScalarField):
+        renderer = VolumeRenderer(None, style, camera, options, dpi, field=source)
+    else:
+        volume = as_volume(source, shape=shape, dtype=dtype, endian=endian, spacing=spacing,
+                           series=series)
+        renderer = VolumeRenderer(volume, style, camera, options, dpi)
     show = sys.stderr.isatty() if progress is None else progress
     bar = _Progress() if show else None
     renderer.volume_pass.progress = bar
