@@ -203,9 +203,9 @@ class Style:
                                    "needs --dpi)", "LENGTH")
     line_darkness: float = _opt(1.0, parse_number(float, 0.0, 1.0),
                                 "ink of the outlines: 1 black, 0 none", "D")
-    edge_normal: float = _opt(0.7, parse_number(float, 0.0, 2.0, lo_open=True),
+    edge_normal: float = _opt(1.0, parse_number(float, 0.0, 2.0, lo_open=True),
                               "crease threshold: length of the difference of the unit normals "
-                              "across a line (0.7 is about 41 degrees)", "T")
+                              "across a line (1 is 60 degrees, 1.41 a right angle)", "T")
     edge_depth: float = _opt(0.02, parse_number(float, 0.0, 10.0, lo_open=True),
                              "occlusion threshold: distance off the neighbour's tangent plane, "
                              "relative to the depth (grazing planes draw no lines)", "T")

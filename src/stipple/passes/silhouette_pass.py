@@ -30,6 +30,14 @@ def line_reach(line_pixels: float) -> tuple[int, int]:
     return width // 2, width - width // 2
 
 
+def diagonal_reach(line_pixels: float) -> tuple[int, int] | None:
+    """Diagonal steps before and after for lines of 2.5 pixels and more (a diagonal step is
+    sqrt(2) pixels long), None for thinner lines."""
+    if line_pixels < 2.5:
+        return None
+    return line_reach(line_pixels / np.sqrt(2.0))
+
+
 def view_uniforms(projection: np.ndarray) -> dict[str, tuple[float, ...]]:
     """Constants that turn a pixel and its depth back into a camera-space position
     (lib/edges.glsl), for the symmetric perspective and orthographic projections of
@@ -51,7 +59,12 @@ class SilhouettePass:
         self.ctx, self.style, self.size = ctx, style, size
         self.depth_from_texture = depth_from_texture
         self.reach = line_reach(line_pixels)
-        self.program = program(ctx, self.shader, {"DEPTH_FROM_TEXTURE": depth_from_texture})
+        diagonal = diagonal_reach(line_pixels)
+        self.program = program(ctx, self.shader, {
+            "DEPTH_FROM_TEXTURE": depth_from_texture,
+            "DIAGONAL_REACH": diagonal is not None,
+            "DIAGONAL_REACH_BEFORE": diagonal[0] if diagonal else None,
+            "DIAGONAL_REACH_AFTER": diagonal[1] if diagonal else None})
         self.vao = ctx.vertex_array(self.program, [])
         self._framebuffers: dict[int, object] = {}
 

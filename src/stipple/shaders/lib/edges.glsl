@@ -70,5 +70,19 @@ float edge_line(ivec2 p) {
                                  clamp(p + after, ivec2(0), last));
     bool across_y = edge_between(clamp(p - before.yx, ivec2(0), last),
                                  clamp(p + after.yx, ivec2(0), last));
-    return (across_x || across_y) ? 1.0 : 0.0;
+    bool across = across_x || across_y;
+#if defined DIAGONAL_REACH
+    // Along x and y alone a line at 45 degrees is only 1/sqrt(2) as wide as one along an axis;
+    // the diagonals, with the reach divided by sqrt(2), even the width out (wide lines only:
+    // below 2.5 pixels no whole-pixel diagonal reach fits).
+    ivec2 diagonal_before = ivec2(DIAGONAL_REACH_BEFORE);
+    ivec2 diagonal_after = ivec2(DIAGONAL_REACH_AFTER);
+    ivec2 flip = ivec2(1, -1);
+    across = across
+        || edge_between(clamp(p - diagonal_before, ivec2(0), last),
+                        clamp(p + diagonal_after, ivec2(0), last))
+        || edge_between(clamp(p - diagonal_before * flip, ivec2(0), last),
+                        clamp(p + diagonal_after * flip, ivec2(0), last));
+#endif
+    return across ? 1.0 : 0.0;
 }
