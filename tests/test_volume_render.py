@@ -468,3 +468,55 @@ def test_cli_prints_warnings_as_one_line(capsys, tmp_path):
                            "--size", "32x32")
     assert code == 0 and out.exists()
     assert err.startswith("warning: ") and len(err.strip().splitlines()) == 1
+
+
+def write_dicom_folder(folder, stored_zyx: np.ndarray, series_uid: str,
+                       spacing=(0.8, 0.8, 1.6)) -> None:
+    """A minimal CT series, one file per z slice, axial (identity orientation), HU = stored -
+    1024."""
+    from pydicom.dataset import FileDataset, FileMetaDataset
+    from pydicom.uid import CTImageStorage, ExplicitVRLittleEndian, generate_uid
+
+    folder.mkdir(parents=True, exist_ok=True)
+    for z, pixels in enumerate(stored_zyx):
+        meta = FileMetaDataset()
+        meta.MediaStorageSOPClassUID = CTImageStorage
+        meta.MediaStorageSOPInstanceUID = generate_uid()
+        meta.TransferSyntaxUID = ExplicitVRLittleEndian
+        ds = FileDataset("slice", {}, file_meta=meta, preamble=b"\0" * 128)
+        ds.SOPClassUID, ds.SOPInstanceUID = CTImageStorage, meta.MediaStorageSOPInstanceUID
+        ds.Modality, ds.StudyInstanceUID, ds.SeriesInstanceUID = "CT", "1.2.3.4", series_uid
+        ds.InstanceNumber = z + 1
+        ds.ImagePositionPatient = [0.0, 0.0, float(z * spacing[2])]
+        ds.ImageOrientationPatient = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+        ds.PixelSpacing = [spacing[1], spacing[0]]
+        ds.SliceThickness = spacing[2]
+        ds.RescaleSlope, ds.RescaleIntercept = 1.0, -1024.0
+        ds.Rows, ds.Columns = pixels.shape
+        ds.SamplesPerPixel, ds.PhotometricInterpretation = 1, "MONOCHROME2"
+        ds.BitsAllocated, ds.BitsStored, ds.HighBit, ds.PixelRepresentation = 16, 16, 15, 0
+        ds.PixelData = np.ascontiguousarray(pixels, dtype="<u2").tobytes()
+        ds.save_as(folder / f"{series_uid[-3:]}-{z:03d}.dcm", enforce_file_format=True)
+
+
+def test_cli_draws_a_dicom_series_in_hounsfield_units_with_its_spacing(capsys, tmp_path):
+    stored = (ball(32, radius=0.4, value=1000.0, background=-1000.0) + 1024).astype(np.uint16)
+    folder = tmp_path / "ct"
+    write_dicom_folder(folder, stored, "1.2.3.100")
+    out = tmp_path / "ct.png"
+    code, _, err = run_cli(capsys, "volume", folder, "-o", out, "--range", "0:", "--size",
+                           "200x200", "--projection", "ortho", "--transparent")
+    assert code == 0, err
+    width, height = extent(np.asarray(Image.open(out))[..., 1] > 0)
+    assert height / width == pytest.approx(2.0, rel=0.06)  # 1.6 mm slices, 0.8 mm pixels
+    # a second series in the folder: one error line, until --series picks one
+    write_dicom_folder(folder, stored[:6], "1.2.3.200")
+    again = tmp_path / "again.png"
+    code, _, err = run_cli(capsys, "volume", folder, "-o", again, "--range", "0:")
+    assert code != 0 and len(err.strip().splitlines()) == 1 and err.startswith("error: ")
+    assert "1.2.3.100" in err and not again.exists()
+    code, _, err = run_cli(capsys, "volume", folder, "-o", again, "--range", "0:", "--series",
+                           "1.2.3.100", "--size", "200x200", "--projection", "ortho",
+                           "--transparent")
+    assert code == 0, err
+    assert np.array_equal(np.asarray(Image.open(again)), np.asarray(Image.open(out)))

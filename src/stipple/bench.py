@@ -29,7 +29,9 @@ PLAIN = "plain"
 # The dense case: an icosphere of 20 * 4^8 = 1,310,720 triangles, where per-vertex work dominates
 # and a per-pixel pass weighs less.
 DENSE_SUBDIVISIONS = 8
-CASES = ("bunny", "dense")
+# Volume cases (issue 4): the built-in stent CT, and a generated 512^3 16-bit volume.
+VOLUME_CASES = ("stent", "volume512")
+CASES = ("bunny", "dense") + VOLUME_CASES
 
 # Added-cost targets on llvmpipe, (t_mode - t_stipple) / t_plain, per case (issue 3).
 TARGETS = {
@@ -187,6 +189,90 @@ def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int, progress:
     return result
 
 
+# -- volumes ------------------------------------------------------------------------------------
+
+# Stippling's added cost on llvmpipe, t_stipple / t_plain - 1 per mode (issue 4).
+VOLUME_TARGET = 0.2
+
+
+def generated_volume(n: int = 512):
+    """A 16-bit CT-like test volume of n^3 voxels: a hollow ball (1200), a bar through it (800),
+    and noise (sigma 30) everywhere, so rays cross air, thin walls and noisy empty space."""
+    import numpy as np
+
+    from .io.volume import from_array
+
+    data = np.empty((n, n, n), dtype=np.int16)
+    y, x = (np.mgrid[:n, :n].astype(np.float32) + 0.5) / n - 0.5
+    rng = np.random.default_rng(4)
+    for z in range(n):
+        r = np.sqrt(x * x + y * y + ((z + 0.5) / n - 0.5) ** 2)
+        shell = np.clip(1.0 - np.abs(r - 0.35) / 0.03, 0.0, 1.0) * 1200.0
+        bar = ((np.abs(x - 0.1) < 0.05) & (np.abs(y) < 0.05)) * 800.0
+        data[z] = shell + bar + rng.normal(0.0, 30.0, (n, n)).astype(np.float32)
+    return from_array(data, source=f"generated {n}^3 int16")
+
+
+def volume_modes(case: str) -> dict[str, tuple[dict, dict]]:
+    """Mode name -> (VolumeOptions fields, Style fields); each mode's plain twin is unstippled,
+    and on the stent the skipping-off twins show what empty-space skipping saves."""
+    ranges = {"stent": {"iso": ["600:"], "dvr": ["250:600=0.05", "600:=1.0"]},
+              "volume512": {"iso": ["600:"], "dvr": ["300:=0.3"]}}[case]
+    modes = {}
+    for mode in ("iso", "dvr"):
+        options = {"mode": mode, "ranges": ranges[mode]}
+        modes[f"{mode}-plain"] = (options, {"tone": "plain"})
+        modes[mode] = (options, {})
+        if case == "stent":
+            modes[f"{mode}-no-skipping"] = (dict(options, skip_empty=False), {})
+    return modes
+
+
+def bench_volume(case: str, size: tuple[int, int], repeat: int, progress: bool) -> dict:
+    """Frame times of iso and dvr, each against its plain (unstippled) twin. A volume's frames
+    take seconds on llvmpipe, so each mode runs max(3, repeat // 3) times, interleaved."""
+    from .volume import VolumeOptions, VolumeRenderer, prepare_field, stent_ct
+
+    volume = stent_ct() if case == "stent" else generated_volume()
+    start = time.perf_counter()
+    field = prepare_field(volume)
+    prepare_s = time.perf_counter() - start
+    runs = max(3, repeat // 3)
+    renderers = {}
+    try:
+        for name, (options, style_changes) in volume_modes(case).items():
+            options = dict(options)
+            skip = options.pop("skip_empty", True)
+            style, camera = resolve("stipple", Camera(size=size, up="z"), **style_changes)
+            renderers[name] = VolumeRenderer(None, style, camera, VolumeOptions(**options),
+                                             field=field, skip_empty=skip)
+        tick = (lambda: print(".", end="", file=sys.stderr, flush=True)) if progress else None
+        samples = time_interleaved(renderers, runs, tick)
+    finally:
+        for renderer in renderers.values():
+            renderer.release()
+    if progress:
+        print(file=sys.stderr)
+    modes, targets = {}, {}
+    for name, values in samples.items():
+        base_mode = name.split("-")[0]
+        plain = statistics.median(samples[f"{base_mode}-plain"])
+        entry = summarize(values)
+        entry["ratio_to_plain"] = round(statistics.median(values) / plain, 3)
+        if name.endswith("-no-skipping"):
+            entry["ratio_to_skipping"] = round(statistics.median(values)
+                                               / statistics.median(samples[base_mode]), 3)
+        modes[name] = entry
+    for mode in ("iso", "dvr"):
+        added = round(modes[mode]["ratio_to_plain"] - 1.0, 3)
+        targets[mode] = {"stipple_added": added, "target": VOLUME_TARGET,
+                         "met": added <= VOLUME_TARGET}
+    nx, ny, nz = field.dims
+    return {"volume": volume.source, "voxels": f"{nx}x{ny}x{nz} {volume.data.dtype}",
+            "prepare_s": round(prepare_s, 3), "repeat": runs, "modes": modes,
+            "targets": targets, "stipple_added": "t_stipple / t_plain - 1, per mode"}
+
+
 def run_bench(repeat: int = 15, size: str = "1600x1200", progress: bool = False,
               cases: tuple[str, ...] = CASES) -> dict:
     dims = parse_size(size)
@@ -204,7 +290,8 @@ def run_bench(repeat: int = 15, size: str = "1600x1200", progress: bool = False,
         "timing": "wall clock around ctx.finish(), modes interleaved; passes timed alone with "
                   "finish() after each",
         "added_cost": "(t_mode - t_stipple) / t_plain",
-        "cases": [bench_surface(meshes[case](), case, dims, repeat, progress)
+        "cases": [bench_volume(case, dims, repeat, progress) if case in VOLUME_CASES
+                  else bench_surface(meshes[case](), case, dims, repeat, progress)
                   for case in cases],
     }
     return report

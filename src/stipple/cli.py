@@ -189,8 +189,10 @@ def styles_command():
 @click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
               help="also write the JSON here")
-@click.option("--case", "case", default="all", show_default=True, metavar="bunny|dense|all",
-              help="the built-in bunny, a 1.3-million-triangle icosphere, or both")
+@click.option("--case", "case", default="all", show_default=True,
+              metavar="bunny|dense|stent|volume512|all",
+              help="the built-in bunny, a 1.3-million-triangle icosphere, the stent CT "
+                   "(iso and dvr), a generated 512^3 16-bit volume, or all of them")
 def bench_command(repeat: int, size: str, output: Path | None, case: str):
     """Time the render modes (JSON with medians, spreads and ratios)."""
     import json

@@ -606,7 +606,7 @@ STENT_VIEWS = {
     # the stent graft's wire frame and the calcified plaque beside it, outlined
     "stent-iso": dict(ranges=["600:"], silhouettes=True, zoom=1.3),
     # the contrast-filled aorta as a faint cloud, with the stent and bone opaque inside it
-    "stent-dvr": dict(mode="dvr", ranges=["250:600=0.02", "600:=1.0"], zoom=1.3),
+    "stent-dvr": dict(mode="dvr", ranges=["250:600=0.05", "600:=1.0"], zoom=1.3),
 }
 
 
