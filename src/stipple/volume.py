@@ -558,6 +558,14 @@ class VolumeRenderer(Renderer):
     def scene_pass(self):
         return self.volume_pass
 
+    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The object-space box around the proxy box: post passes are scissored to it."""
+        lo, hi = self.box
+        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])
+        points = (self.field.tex_to_object @ corners.T).T[:, :3]
+        return points.min(axis=0), points.max(axis=0)
+
     def release(self) -> None:
         self.volume_pass.release()
         super().release()

@@ -44,6 +44,7 @@ def _mat4(m: np.ndarray) -> tuple[float, ...]:
 
 class VolumePass:
     shader = "volume/raycast.glsl"
+    writes_view_depth = True  # the normal target's alpha holds -z_camera (see gbuffer.py)
 
     def __init__(self, ctx, field, style: Style, *, occupancy: np.ndarray, box: np.ndarray,
                  mode: str, composite: bool, smoothed: np.ndarray | None,

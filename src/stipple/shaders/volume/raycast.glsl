@@ -1,6 +1,7 @@
 // Volume pass (paper section 3.4): casts one ray per pixel through a scalar 3D texture and
-// writes the same G-buffer as the surface pass (colour, camera-space normal, depth), so the
-// post passes (silhouettes, anti-aliasing resolve) treat a volume like any surface.
+// writes the same G-buffer as the surface pass (colour; camera-space normal with the view depth
+// in its alpha; the depth buffer, from the hit's clip-space z), so the post passes
+// (silhouettes, anti-aliasing resolve) treat a volume like any surface.
 //
 // The proxy geometry is the box around the visible bricks; its back faces are rasterised, so
 // every covered pixel runs this shader once, also when the camera is inside the box. Rays are
@@ -322,10 +323,13 @@ void main() {
     vec4 clip = u_mvp * vec4(object_pos, 1.0);
     gl_FragDepth = clamp(0.5 * clip.z / clip.w + 0.5, 0.0, 1.0);
     o_colour = vec4(vec3(paper), coverage);
+    // the view depth rides in the normal's alpha (0: paper to the silhouette pass); in dvr only
+    // where the ray reached half opacity, so faint haze draws no outline
+    float view_depth = -(u_model_view * vec4(object_pos, 1.0)).z;
 #if defined DVR_MODE
-    o_normal = vec4(normal, half_found ? 1.0 : 0.0);
+    o_normal = vec4(normal, half_found ? view_depth : 0.0);
 #else
-    o_normal = vec4(normal, 1.0);
+    o_normal = vec4(normal, view_depth);
 #endif
 }
 #endif
