@@ -169,7 +169,8 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
               default=Path("out"), show_default=True, help="folder for the pictures")
 @click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
 def demo_command(folder: Path, size: str):
-    """Render the built-in samples in every preset style."""
+    """Render the built-in samples: the bunny in every preset style, and the stent CT as an
+    iso surface and by direct volume rendering."""
     from .demo import run_demo
 
     for path in run_demo(folder, size):

@@ -678,6 +678,9 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
     if dpi is not None and not (dpi > 0):
         raise UsageError(f"--dpi must be positive, got {dpi}")
     if isinstance(source, ScalarField):
+        if any(v is not None for v in (shape, dtype, spacing, series)):
+            raise UsageError("shape, dtype, spacing and series describe a volume to load; a "
+                             "prepared ScalarField has them already")
         renderer = VolumeRenderer(None, style, camera, options, dpi, field=source)
     else:
         volume = as_volume(source, shape=shape, dtype=dtype, endian=endian, spacing=spacing,
