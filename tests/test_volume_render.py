@@ -520,3 +520,32 @@ def test_cli_draws_a_dicom_series_in_hounsfield_units_with_its_spacing(capsys, t
                            "--transparent")
     assert code == 0, err
     assert np.array_equal(np.asarray(Image.open(again)), np.asarray(Image.open(out)))
+
+
+VOLUME_VARIANTS = [
+    {"ISO_MODE": True},
+    {"ISO_MODE": True, "SMOOTH_NORMALS": True, "AA_ANALYTIC": True, "TONE_THREE": True},
+    {"DVR_MODE": True},
+    {"DVR_MODE": True, "DVR_RAMP": True, "GAMMA_LIGHTING": True},
+    {"DVR_MODE": True, "COMPOSITE": True, "SMOOTH_NORMALS": True, "AA_TANGENT": True,
+     "AA_SAMPLES": 8},
+]
+
+
+@pytest.mark.parametrize("defines", VOLUME_VARIANTS)
+def test_volume_shader_compiles_for_desktop_and_webgl2(defines, tmp_path):
+    import shutil
+    import subprocess
+
+    from stipple.gpu.context import get_context
+    from stipple.gpu.programs import build_source, program
+
+    program(get_context(), "volume/raycast.glsl", defines)  # raises GPUError if it fails
+    validator = shutil.which("glslangValidator")
+    if validator is None:
+        pytest.skip("glslangValidator (glslang-tools) is not installed: WebGL2 not checked")
+    for stage, suffix in (("vertex", "vert"), ("fragment", "frag")):
+        path = tmp_path / f"raycast.{suffix}"
+        path.write_text(build_source("volume/raycast.glsl", stage, "webgl2", defines))
+        result = subprocess.run([validator, str(path)], capture_output=True, text=True)
+        assert result.returncode == 0, result.stdout + result.stderr
