@@ -417,6 +417,7 @@ def bad_inputs(tmp_path):
     ("empty", [], 3, "empty"),
     ("flat", [], 3, "not a 3D volume"),
     ("folder", [], 3, ""),
+    ("good", ["--range", "-1000:-500", "--iso", "-700", "--window", "-1000:1000"], 0, None),
     ("good", ["--range", "5:1"], 2, "LO < HI"),
     ("good", ["--range", "x"], 2, "LO:HI"),
     ("good", ["--mode", "mip"], 2, "--mode"),
