@@ -128,6 +128,7 @@ class Renderer:
         self.gbuffer = GBuffer(self.ctx, self.render_size, samples=samples)
         self.msaa_resolve = self.silhouette = self.ssaa_resolve = None
         self._post_made = False
+        self._stages = None
 
     def _make_post_passes(self) -> None:
         """The passes after the scene pass, made once, on the first frame (the subclass has
@@ -185,6 +186,8 @@ class Renderer:
         the benchmark times them one by one."""
         if not self._post_made:
             self._make_post_passes()
+        if self._stages is not None:
+            return self._stages
         megapixels = self.render_size[0] * self.render_size[1] / 1e6
         stages = [("scene", self._scene, megapixels)]
         # Post passes are scissored to the object's box on screen: bare paper needs no work.
@@ -204,6 +207,7 @@ class Renderer:
             stages.append(("ssaa_resolve",
                            lambda box=box: self.ssaa_resolve.render(self.gbuffer.colour, box),
                            _megapixels(box, self.camera.size)))
+        self._stages = stages  # the view is fixed for a renderer's life
         return stages
 
     def _scene(self) -> None:
@@ -259,13 +263,16 @@ class SurfaceRenderer(Renderer):
             mesh = load_mesh(mesh, flat=True)
         super().__init__(style, camera, mesh.centre, mesh.radius, dpi)
         self.mesh = mesh
+        self._bounds = None
         self.surface = SurfacePass(self.ctx, mesh, style)
 
     def scene_pass(self):
         return self.surface
 
     def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.mesh.positions.min(axis=0), self.mesh.positions.max(axis=0)
+        if self._bounds is None:  # once: a dense mesh takes milliseconds
+            self._bounds = (self.mesh.positions.min(axis=0), self.mesh.positions.max(axis=0))
+        return self._bounds
 
     def release(self) -> None:
         self.surface.release()
