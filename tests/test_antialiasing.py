@@ -235,3 +235,35 @@ def test_aa_golden_forgives_dots_moving_by_a_pixel(aa):
     for axis in (0, 1):
         assert not golden_mismatch(name, np.roll(image, 1, axis=axis))
     assert grey_fraction(image) > 0.2
+
+
+SHADER_VARIANTS = [
+    ("surface/surface.glsl", {"AA_TANGENT": True, "AA_SAMPLES": 8}),
+    ("surface/surface.glsl", {"AA_ANALYTIC": True}),
+    ("surface/surface.glsl", {"AA_ANALYTIC": True, "NOISE_LINEAR": True, "TONE_THREE": True}),
+    ("post/silhouette.glsl", {}),
+    ("post/silhouette.glsl", {"DEPTH_FROM_TEXTURE": True, "DIAGONAL_REACH": True,
+                              "DIAGONAL_REACH_BEFORE": 1, "DIAGONAL_REACH_AFTER": 1}),
+    ("post/downsample.glsl", {"SSAA_FACTOR": 3}),
+]
+
+
+@pytest.mark.parametrize("name,defines", SHADER_VARIANTS)
+def test_aa_and_post_shaders_compile_for_desktop_and_webgl2(name, defines, tmp_path):
+    """Desktop here; GLSL ES 3.00 where glslangValidator is installed. (post/msaa_resolve.glsl
+    is desktop only: GLSL ES 3.00 has no sampler2DMS.)"""
+    import shutil
+    import subprocess
+
+    from stipple.gpu.context import get_context
+    from stipple.gpu.programs import build_source, program
+
+    program(get_context(), name, defines)  # raises GPUError if it fails
+    validator = shutil.which("glslangValidator")
+    if validator is None:
+        pytest.skip("glslangValidator (glslang-tools) is not installed: WebGL2 not checked")
+    for stage, suffix in (("vertex", "vert"), ("fragment", "frag")):
+        path = tmp_path / f"shader.{suffix}"
+        path.write_text(build_source(name, stage, "webgl2", defines))
+        result = subprocess.run([validator, str(path)], capture_output=True, text=True)
+        assert result.returncode == 0, result.stdout + result.stderr
