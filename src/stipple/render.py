@@ -264,7 +264,7 @@ class SurfaceRenderer(Renderer):
         super().__init__(style, camera, mesh.centre, mesh.radius, dpi)
         self.mesh = mesh
         self._bounds = None
-        self.surface = SurfacePass(self.ctx, mesh, style)
+        self.surface = SurfacePass(self.ctx, mesh, style, self.framing.model_view)
 
     def scene_pass(self):
         return self.surface

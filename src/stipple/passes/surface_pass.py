@@ -57,16 +57,31 @@ def bind_noise(ctx, prog, style: Style, noise_scale: float) -> None:
     set_uniforms(prog, values)
 
 
+def front_to_back(positions: np.ndarray, indices: np.ndarray,
+                  model_view: np.ndarray) -> np.ndarray:
+    """Triangles reordered nearest first for one view.
+
+    The depth test then rejects hidden fragments before they are shaded (early depth testing),
+    so each covered pixel runs the stipple shader about once instead of once per layer.
+    """
+    centroids = positions[indices].mean(axis=1)
+    view_depth = -(centroids @ model_view[2, :3] + model_view[2, 3])
+    return indices[np.argsort(view_depth, kind="stable")]
+
+
 class SurfacePass:
     shader = "surface/surface.glsl"
     writes_view_depth = True  # the normal target's alpha holds -z_camera (see GBuffer)
 
-    def __init__(self, ctx, mesh: MeshData, style: Style):
+    def __init__(self, ctx, mesh: MeshData, style: Style, model_view: np.ndarray | None = None):
         self.ctx = ctx
         self.style = style
         self.program = program(ctx, self.shader, style_defines(style))
         self.vbo = ctx.buffer(np.hstack([mesh.positions, mesh.normals]).astype("f4").tobytes())
-        self.ibo = ctx.buffer(mesh.indices.astype("u4").tobytes())
+        indices = mesh.indices
+        if model_view is not None:
+            indices = front_to_back(mesh.positions, indices, model_view)
+        self.ibo = ctx.buffer(indices.astype("u4").tobytes())
         self.vao = ctx.vertex_array(self.program, [(self.vbo, "3f 3f", "a_position", "a_normal")],
                                     index_buffer=self.ibo, index_element_size=4)
 
