@@ -92,3 +92,19 @@ def compare_golden(name: str, actual: np.ndarray, tolerance: float) -> float:
         Image.fromarray(np.clip(255 - diff * 8, 0, 255).astype(np.uint8)).save(
             OUTPUT / f"{name}-diff.png")
     return difference
+
+
+def tile_period(paper: np.ndarray, mask: np.ndarray, expected: float) -> tuple[int, int, float]:
+    """Where the ink pattern over ``mask`` repeats: the autocorrelation peak along x and along y
+    within half to one and a half ``expected`` pixels, and the peak's height along x (1 = the
+    pattern repeats exactly)."""
+    ys, xs = np.nonzero(interior(mask, 4))
+    patch = paper[ys.min():ys.max(), xs.min():xs.max()]
+    patch = patch - patch.mean()
+    spectrum = np.fft.fft2(patch)
+    autocorr = np.real(np.fft.ifft2(spectrum * np.conj(spectrum)))
+    row, column = autocorr[0] / autocorr[0, 0], autocorr[:, 0] / autocorr[0, 0]
+    lags = np.arange(int(expected * 0.5), int(expected * 1.5))
+    period_x = int(lags[np.argmax(row[lags])])
+    period_y = int(lags[np.argmax(column[lags])])
+    return period_x, period_y, float(row[period_x])

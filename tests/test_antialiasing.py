@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import stipple
-from conftest import interior, quad_mesh, render_rgba, sphere_mesh
+from conftest import interior, quad_mesh, render_rgba, sphere_mesh, tile_period
 from helpers_aa import bunny_render, check_golden, golden_mismatch, grey_fraction
 from stipple.errors import GPUError, UsageError
 from stipple.style import Style
@@ -102,15 +102,8 @@ def test_dot_size_stays_in_output_pixels_under_supersampling(aa):
     n, dot = 16, 2.0
     paper, mask = render_rgba(quad_mesh(), ambient=0.5, diffuse=0.0, noise_res=n,
                               dot_size=dot, aa=aa, **QUAD_VIEW)
-    ys, xs = np.nonzero(interior(mask, 4))
-    patch = paper[ys.min():ys.max(), xs.min():xs.max()]
-    patch = patch - patch.mean()
-    spectrum = np.fft.fft2(patch)
-    autocorr = np.real(np.fft.ifft2(spectrum * np.conj(spectrum)))
-    row = autocorr[0] / autocorr[0, 0]
-    period = n * dot
-    lags = np.arange(int(period * 0.5), int(period * 1.5))
-    assert abs(lags[np.argmax(row[lags])] - period) <= 1
+    period_x, period_y, _ = tile_period(paper, mask, n * dot)
+    assert abs(period_x - n * dot) <= 1 and abs(period_y - n * dot) <= 1
 
 
 def test_aa_keeps_the_tone_of_a_lit_sphere():

@@ -10,7 +10,7 @@ import pytest
 
 import stipple
 from conftest import (blurred_difference, compare_golden, interior, quad_mesh, render_rgba,
-                      sphere_mesh)
+                      sphere_mesh, tile_period)
 
 QUAD_VIEW = dict(size=(320, 320), light=(0, 0, 1), projection="ortho")
 
@@ -115,18 +115,9 @@ def test_pattern_repeats_every_n_texels_at_fixed_dot_size():
     n, dot = 16, 2.0
     paper, mask = render_rgba(quad_mesh(), ambient=0.5, diffuse=0.0, noise_res=n, dot_size=dot,
                               **QUAD_VIEW)
-    ys, xs = np.nonzero(interior(mask, 4))
-    patch = paper[ys.min():ys.max(), xs.min():xs.max()]
-    patch = patch - patch.mean()
-    spectrum = np.fft.fft2(patch)
-    autocorr = np.real(np.fft.ifft2(spectrum * np.conj(spectrum)))
-    row = autocorr[0] / autocorr[0, 0]
-    period = n * dot
-    lags = np.arange(int(period * 0.5), int(period * 1.5))
-    assert abs(lags[np.argmax(row[lags])] - period) <= 1
-    assert row[int(period)] > 0.3  # a real repeat, not a noise bump
-    column = autocorr[:, 0] / autocorr[0, 0]
-    assert abs(lags[np.argmax(column[lags])] - period) <= 1
+    period_x, period_y, height = tile_period(paper, mask, n * dot)
+    assert abs(period_x - n * dot) <= 1 and abs(period_y - n * dot) <= 1
+    assert height > 0.3  # a real repeat, not a noise bump
 
 
 def test_same_seed_same_bytes_other_seed_differs():

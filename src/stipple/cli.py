@@ -75,6 +75,18 @@ def _dpi(value: str | None) -> float | None:
     return dpi
 
 
+def _picture_options(func):
+    """-o, --style and --dpi: the same for every command that draws one picture."""
+    func = click.option("--dpi", default=None, metavar="DPI",
+                        help="print resolution: stored in the file, and turns mm lengths into "
+                             "pixels")(func)
+    func = click.option("--style", "style_name", default=None, metavar="NAME|FILE",
+                        help=f"preset ({', '.join(preset_names())}) or a .toml/.json style "
+                             "file [default: stipple]")(func)
+    return click.option("-o", "--output", type=click.Path(path_type=Path), required=True,
+                        help="output image, .png or .tif/.tiff")(func)
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]},
              epilog=EXIT_CODES_HELP)
 @click.version_option(__version__, "--version", prog_name="stipple")
@@ -84,13 +96,7 @@ def app():
 
 @app.command("render", epilog=EXIT_CODES_HELP)
 @click.argument("mesh", type=click.Path(path_type=Path, dir_okay=False))
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True,
-              help="output image, .png or .tif/.tiff")
-@click.option("--style", "style_name", default=None, metavar="NAME|FILE",
-              help=f"preset ({', '.join(preset_names())}) or a .toml/.json style file "
-                   "[default: stipple]")
-@click.option("--dpi", default=None, metavar="DPI",
-              help="print resolution: stored in the file, and turns mm lengths into pixels")
+@_picture_options
 @_field_options(style_fields())
 @_field_options(camera_fields())
 def render_command(mesh: Path, output: Path, style_name: str | None, dpi: str | None,
@@ -117,13 +123,7 @@ def _shape(value: str | None) -> tuple[int, int, int] | None:
 
 @app.command("volume", epilog=EXIT_CODES_HELP)
 @click.argument("volume", type=click.Path(path_type=Path))
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True,
-              help="output image, .png or .tif/.tiff")
-@click.option("--style", "style_name", default=None, metavar="NAME|FILE",
-              help=f"preset ({', '.join(preset_names())}) or a .toml/.json style file "
-                   "[default: stipple]")
-@click.option("--dpi", default=None, metavar="DPI",
-              help="print resolution: stored in the file, and turns mm lengths into pixels")
+@_picture_options
 @click.option("--shape", default=None, metavar="X,Y,Z",
               help="raw files: voxels along x (fastest in the file), y and z")
 @click.option("--dtype", default=None, metavar="TYPE",
