@@ -4,8 +4,7 @@ iso surface and by direct volume rendering.
     python docs/make_volume_figures.py              # writes docs/images/volume-*.png
     python docs/make_volume_figures.py --print      # the equivalent `stipple volume` commands
 
-The skull is read from ../shared/data/skull.nrrd (CC0, CGAL 5.5 demo data), next to this
-checkout; it is skipped, with a note, where that file is missing.
+The skull is the built-in src/stipple/data/skull.nrrd (CC0, CGAL 5.5 demo data).
 """
 
 from __future__ import annotations
@@ -17,7 +16,7 @@ import stipple
 from stipple.volume import prepare_field, stent_ct
 
 HERE = Path(__file__).parent / "images"
-SKULL = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "skull.nrrd"
+SKULL = Path(__file__).resolve().parents[1] / "src" / "stipple" / "data" / "skull.nrrd"
 
 # name -> (volume, keyword arguments of stipple.render_volume); the same names as the flags
 FIGURES = {
@@ -36,8 +35,8 @@ FIGURES = {
 def command(name: str) -> str:
     """The `stipple volume` command line that draws figure ``name``."""
     source, options = FIGURES[name]
-    words = ["stipple", "volume", "stipple/data/stent.nrrd" if source == "stent"
-             else "../shared/data/skull.nrrd", "-o", f"{name}.png"]
+    words = ["stipple", "volume", "src/stipple/data/stent.nrrd" if source == "stent"
+             else "src/stipple/data/skull.nrrd", "-o", f"{name}.png"]
     for key, value in options.items():
         flag = "--range" if key == "ranges" else "--" + key.replace("_", "-")
         if value is True:

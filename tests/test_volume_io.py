@@ -23,7 +23,7 @@ from pydicom.uid import CTImageStorage, ExplicitVRLittleEndian, generate_uid
 from stipple.errors import InputError, UsageError
 from stipple.io.volume import Volume, from_array, list_dicom_series, load_volume
 
-SAMPLE_DATA = Path("/work/shared/data")
+SAMPLE_DATA = Path(__file__).resolve().parents[1] / "src" / "stipple" / "data"  # built-in samples
 
 NX, NY, NZ = 5, 6, 7
 SPACING = (0.5, 0.75, 1.25)

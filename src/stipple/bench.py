@@ -146,8 +146,16 @@ def dense_mesh() -> MeshData:
                             source=f"icosphere({DENSE_SUBDIVISIONS})")
 
 
+# Stippling's frame time over plain shading's, nearest filtering, on llvmpipe (issue 2).
+STIPPLE_RATIO_TARGET = 1.15
+
+
 def check_targets(case: str, modes: dict[str, dict]) -> dict[str, dict]:
     out = {}
+    if "stipple" in modes and case in TARGETS:
+        ratio = modes["stipple"]["ratio_to_plain"]
+        out["stipple"] = {"ratio_to_plain": ratio, "target": STIPPLE_RATIO_TARGET,
+                          "met": ratio <= STIPPLE_RATIO_TARGET}
     for mode, target in TARGETS.get(case, {}).items():
         if mode in modes and "added_cost" in modes[mode]:
             cost = modes[mode]["added_cost"]

@@ -1,8 +1,9 @@
 """``stipple demo``: the built-in samples into one folder: the bunny in every preset, and the
-stent CT as an iso surface and by direct volume rendering."""
+stent CT as an iso surface and by direct volume rendering, and the skull CT as an iso surface."""
 
 from __future__ import annotations
 
+from importlib import resources
 from pathlib import Path
 
 from .camera import parse_size
@@ -29,4 +30,8 @@ def run_demo(folder: Path, size: str = "1600x1200") -> list[Path]:
     for name, view in STENT_VIEWS.items():
         image = render_volume(field, size=(width, height), **view)
         written.append(image.save(folder / f"{name}.png"))
+    skull = resources.files("stipple").joinpath("data", "skull.nrrd")
+    with resources.as_file(skull) as path:
+        image = render_volume(path, size=(width, height), view=(30, 10), silhouettes=True)
+    written.append(image.save(folder / "skull-iso.png"))
     return written
