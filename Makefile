@@ -6,30 +6,28 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 DEB_PACKAGES := libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri
+# The tests also validate every shader as GLSL ES 3.00 (WebGL2) with glslangValidator.
+TEST_DEB_PACKAGES := glslang-tools
 
-.PHONY: demo test bench system venv clean
+.PHONY: demo test bench system test-tools venv clean
 
 demo: $(STAMP)
 	$(BIN)/stipple demo -o out
 
-test: $(STAMP)
+test: $(STAMP) test-tools
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)
 	$(BIN)/stipple bench
 
-# Mesa's EGL and llvmpipe (and venv support for Debian's own Python), installed only when
-# missing (needs root or sudo).
+# Debian packages, installed only when missing (needs root or sudo): Mesa's EGL and llvmpipe,
+# and venv support where Debian's own Python lacks it.
 system:
-	@missing=""; for p in $(DEB_PACKAGES); do \
-	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
-	done; \
-	$(PYTHON) -c "import ensurepip, venv" 2>/dev/null || missing="$$missing python3-venv"; \
-	if [ -n "$$missing" ]; then \
-	  echo "installing$$missing"; \
-	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
-	  $$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q $$missing; \
-	fi
+	@sh scripts/apt-install-missing $(DEB_PACKAGES)
+	@$(PYTHON) -c "import ensurepip, venv" 2>/dev/null || sh scripts/apt-install-missing python3-venv
+
+test-tools:
+	@sh scripts/apt-install-missing $(TEST_DEB_PACKAGES)
 
 $(STAMP): pyproject.toml constraints.txt | system
 	$(PYTHON) -m venv $(VENV)
