@@ -7,7 +7,7 @@ side on a close-up of the bunny, and the silhouette pass on the bunny and on a c
 from pathlib import Path
 
 import numpy as np
-from PIL import Image, ImageDraw
+from PIL import Image, ImageDraw, ImageFont
 
 import stipple
 from stipple.io.mesh import bunny
@@ -20,12 +20,13 @@ def labelled(tiles: list[np.ndarray], labels: list[str], gap: int = 6) -> Image.
     """Tiles in a row with a caption strip under each, on white."""
     height = max(t.shape[0] for t in tiles)
     width = sum(t.shape[1] for t in tiles) + gap * (len(tiles) - 1)
-    sheet = Image.new("L", (width, height + 18), 255)
+    sheet = Image.new("L", (width, height + 20), 255)
     draw = ImageDraw.Draw(sheet)
+    font = ImageFont.load_default(size=13)  # a scalable font: the bitmap default drops spaces
     x = 0
     for tile, label in zip(tiles, labels):
         sheet.paste(Image.fromarray(tile), (x, 0))
-        draw.text((x + 4, height + 3), label, fill=0)
+        draw.text((x + 4, height + 3), label, fill=0, font=font)
         x += tile.shape[1] + gap
     return sheet
 

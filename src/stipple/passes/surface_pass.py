@@ -57,16 +57,25 @@ def bind_noise(ctx, prog, style: Style, noise_scale: float) -> None:
     set_uniforms(prog, values)
 
 
+DEPTH_LAYERS = 32
+
+
 def front_to_back(positions: np.ndarray, indices: np.ndarray,
                   model_view: np.ndarray) -> np.ndarray:
-    """Triangles reordered nearest first for one view.
+    """Triangles reordered nearest first for one view, in ``DEPTH_LAYERS`` slabs of depth.
 
-    The depth test then rejects hidden fragments before they are shaded (early depth testing),
-    so each covered pixel runs the stipple shader about once instead of once per layer.
+    The depth test then rejects most hidden fragments before they are shaded (early depth
+    testing), so a covered pixel runs the stipple shader about once instead of once per layer.
+    Within a slab the file's order is kept: neighbouring triangles share vertices, and a full
+    sort would scatter them and defeat the vertex cache (on a 1.3M-triangle mesh it costs more
+    than the overdraw it saves).
     """
     centroids = positions[indices].mean(axis=1)
     view_depth = -(centroids @ model_view[2, :3] + model_view[2, 3])
-    return indices[np.argsort(view_depth, kind="stable")]
+    span = float(np.ptp(view_depth)) or 1.0
+    layer = np.minimum(((view_depth - view_depth.min()) / span * DEPTH_LAYERS).astype(np.int64),
+                       DEPTH_LAYERS - 1)
+    return indices[np.argsort(layer, kind="stable")]
 
 
 class SurfacePass:
