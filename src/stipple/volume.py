@@ -285,41 +285,14 @@ def _normalised_texels(data: np.ndarray, lo: float, hi: float) -> tuple[np.ndarr
     return texels, histogram
 
 
-def _gaussian_kernel(sigma: float) -> np.ndarray:
-    radius = max(1, int(math.ceil(2.5 * sigma)))
-    x = np.arange(-radius, radius + 1, dtype=np.float64)
-    kernel = np.exp(-0.5 * (x / sigma) ** 2)
-    return (kernel / kernel.sum()).astype(np.float32)
-
-
-def _blur_along(a: np.ndarray, axis: int, kernel: np.ndarray) -> np.ndarray:
-    radius = len(kernel) // 2
-    pad = [(0, 0)] * a.ndim
-    pad[axis] = (radius, radius)
-    padded = np.pad(a, pad, mode="edge")
-    n = a.shape[axis]
-    out = np.zeros(a.shape, dtype=np.float32)
-    for i, weight in enumerate(kernel):
-        out += weight * np.take(padded, np.arange(i, i + n), axis=axis)
-    return out
-
-
 def gaussian_blur(texels: np.ndarray, sigma: float) -> np.ndarray:
-    """A separable Gaussian blur of [z, y, x] uint16 texels, in slabs (no full float copy)."""
-    kernel = _gaussian_kernel(sigma)
-    nz, ny, nx = texels.shape
-    planar = np.empty_like(texels)
-    slab = max(1, (1 << 21) // max(1, ny * nx))
-    for z in range(0, nz, slab):
-        part = texels[z:z + slab].astype(np.float32)
-        part = _blur_along(_blur_along(part, 2, kernel), 1, kernel)
-        planar[z:z + slab] = np.clip(np.rint(part), 0, TEXEL_MAX)
-    out = np.empty_like(texels)
-    slab = max(1, (1 << 21) // max(1, nz * nx))
-    for y in range(0, ny, slab):
-        part = _blur_along(planar[:, y:y + slab].astype(np.float32), 0, kernel)
-        out[:, y:y + slab] = np.clip(np.rint(part), 0, TEXEL_MAX)
-    return out
+    """A Gaussian blur of [z, y, x] uint16 texels (edges repeated), back to uint16."""
+    from scipy import ndimage
+
+    blurred = ndimage.gaussian_filter(texels, sigma, mode="nearest", truncate=2.5,
+                                      output=np.float32)
+    np.rint(blurred, out=blurred)
+    return np.clip(blurred, 0, TEXEL_MAX).astype(np.uint16)
 
 
 def _window_reduce(a: np.ndarray, axis: int, size: int, reduce) -> np.ndarray:
