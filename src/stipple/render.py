@@ -14,7 +14,7 @@ import numpy as np
 from .camera import Camera, camera_fields, frame
 from .errors import GPUError, UsageError
 from .gpu.context import capabilities, get_context, per_sample_shading
-from .gpu.programs import set_uniforms
+from .gpu.programs import column_major, set_uniforms
 from .image import StippleImage
 from .io.mesh import MeshData, load_mesh
 from .passes.gbuffer import GBuffer
@@ -216,7 +216,7 @@ class Renderer:
         if program is not None:
             # tangent-plane anti-aliasing builds its disc in object space (lib/stipple.glsl)
             view_to_object = self.framing.model_view[:3, :3].T
-            set_uniforms(program, {"u_view_to_object": tuple(view_to_object.T.flatten())})
+            set_uniforms(program, {"u_view_to_object": column_major(view_to_object)})
         with per_sample_shading(self.ctx, self.aa_kind == "msaa"):
             scene.render(self.gbuffer, self.framing, self.noise_scale)
 

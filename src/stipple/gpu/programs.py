@@ -15,6 +15,8 @@ from functools import lru_cache
 from importlib import resources
 from typing import Mapping
 
+import numpy as np
+
 from ..errors import GPUError
 
 PREAMBLES = {
@@ -90,6 +92,11 @@ def program(ctx, name: str, defines: Mapping[str, object] | None = None):
         raise GPUError(f"shader {name} failed to compile: {str(exc).strip()}") from None
     _programs[key] = prog
     return prog
+
+
+def column_major(matrix) -> tuple[float, ...]:
+    """A matrix as a mat3/mat4 uniform value: moderngl takes matrices column by column."""
+    return tuple(np.asarray(matrix, dtype=np.float64).T.flatten())
 
 
 def set_uniforms(prog, values: Mapping[str, object]) -> None:

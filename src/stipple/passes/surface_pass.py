@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..camera import Framing
-from ..gpu.programs import program, set_uniforms
+from ..gpu.programs import column_major, program, set_uniforms
 from ..io.mesh import MeshData
 from ..noise import noise_textures
 from ..style import Style, aa_mode
@@ -105,10 +105,9 @@ class SurfacePass:
         model_view = framing.model_view
         normal_matrix = np.linalg.inv(model_view[:3, :3]).T
         set_uniforms(self.program, {
-            # moderngl takes matrices column-major
-            "u_model_view": tuple(model_view.T.flatten()),
-            "u_projection": tuple(framing.projection.T.flatten()),
-            "u_normal_matrix": tuple(normal_matrix.T.flatten()),
+            "u_model_view": column_major(model_view),
+            "u_projection": column_major(framing.projection),
+            "u_normal_matrix": column_major(normal_matrix),
             **lighting_uniforms(self.style),
         })
         bind_noise(ctx, self.program, self.style, noise_scale)

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..camera import Framing
 from ..errors import GPUError
-from ..gpu.programs import program, set_uniforms
+from ..gpu.programs import column_major, program, set_uniforms
 from ..style import Style
 from .gbuffer import GBuffer
 from .surface_pass import bind_noise, lighting_uniforms, style_defines
@@ -36,10 +36,6 @@ _CUBE_TRIANGLES = np.array([
     [0, 4, 2], [2, 4, 6],  # x = 0
     [1, 3, 5], [3, 7, 5],  # x = 1
 ], "u4")
-
-
-def _mat4(m: np.ndarray) -> tuple[float, ...]:
-    return tuple(np.asarray(m, dtype=np.float64).T.flatten())  # moderngl is column-major
 
 
 class VolumePass:
@@ -95,8 +91,8 @@ class VolumePass:
         spacing = np.asarray(field.spacing, dtype=np.float64)
         diagonal = float(np.linalg.norm(dims))
         self.static_uniforms = {
-            "u_tex_to_object": _mat4(field.tex_to_object),
-            "u_object_to_tex": _mat4(np.linalg.inv(field.tex_to_object)),
+            "u_tex_to_object": column_major(field.tex_to_object),
+            "u_object_to_tex": column_major(np.linalg.inv(field.tex_to_object)),
             "u_box_min": tuple(float(v) for v in box[0]),
             "u_box_max": tuple(float(v) for v in box[1]),
             "u_dims": tuple(dims),
@@ -133,10 +129,10 @@ class VolumePass:
         width, height = target.size
         set_uniforms(self.program, {
             **self.static_uniforms,
-            "u_mvp": _mat4(mvp),
-            "u_inv_mvp": _mat4(np.linalg.inv(mvp)),
-            "u_model_view": _mat4(model_view),
-            "u_covector_to_camera": tuple(covector.T.flatten()),
+            "u_mvp": column_major(mvp),
+            "u_inv_mvp": column_major(np.linalg.inv(mvp)),
+            "u_model_view": column_major(model_view),
+            "u_covector_to_camera": column_major(covector),
             "u_viewport": (0.0, 0.0, float(width), float(height)),
             **lighting_uniforms(self.style),
         })
