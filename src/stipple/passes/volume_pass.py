@@ -90,9 +90,13 @@ class VolumePass:
         dims = np.asarray(field.dims, dtype=np.float64)
         spacing = np.asarray(field.spacing, dtype=np.float64)
         diagonal = float(np.linalg.norm(dims))
+        self.object_to_tex = np.linalg.inv(field.tex_to_object)
+        # the back faces are drawn: one fragment per pixel, camera inside the box or not (a
+        # mirroring placement, det < 0, turns the box's winding around)
+        self.cull_face = "front" if np.linalg.det(field.tex_to_object[:3, :3]) > 0 else "back"
         self.static_uniforms = {
             "u_tex_to_object": column_major(field.tex_to_object),
-            "u_object_to_tex": column_major(np.linalg.inv(field.tex_to_object)),
+            "u_object_to_tex": column_major(self.object_to_tex),
             "u_box_min": tuple(float(v) for v in box[0]),
             "u_box_max": tuple(float(v) for v in box[1]),
             "u_dims": tuple(dims),
@@ -118,14 +122,11 @@ class VolumePass:
         target.clear()
         ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.disable(moderngl.BLEND)
-        # the back faces: one fragment per pixel, camera inside the box or not (a mirroring
-        # placement, det < 0, turns the box's winding around)
-        ctx.cull_face = "front" if np.linalg.det(self.field.tex_to_object[:3, :3]) > 0 else "back"
+        ctx.cull_face = self.cull_face
         model_view = framing.model_view
         mvp = framing.projection @ model_view
         normal_matrix = np.linalg.inv(model_view[:3, :3]).T
-        object_to_tex = np.linalg.inv(self.field.tex_to_object)
-        covector = normal_matrix @ object_to_tex[:3, :3].T
+        covector = normal_matrix @ self.object_to_tex[:3, :3].T
         width, height = target.size
         set_uniforms(self.program, {
             **self.static_uniforms,
