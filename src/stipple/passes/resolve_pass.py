@@ -12,6 +12,7 @@ from __future__ import annotations
 import moderngl
 
 from ..gpu.programs import program, set_uniforms
+from .fullscreen import FullscreenTriangle
 from .gbuffer import GBuffer
 
 SOURCE_UNIT, NORMAL_UNIT, DEPTH_UNIT = 4, 5, 6
@@ -23,7 +24,7 @@ class SupersampleResolve:
     def __init__(self, ctx, factor: int, size: tuple[int, int], transparent: bool):
         self.ctx, self.factor, self.size = ctx, factor, size
         self.program = program(ctx, self.shader, {"SSAA_FACTOR": factor})
-        self.vao = ctx.vertex_array(self.program, [])
+        self.triangle = FullscreenTriangle(ctx, self.program)
         self.output = ctx.texture(size, 4, dtype="f1")
         self.output.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self.framebuffer = ctx.framebuffer(color_attachments=[self.output])
@@ -43,11 +44,11 @@ class SupersampleResolve:
         source.use(SOURCE_UNIT)
         set_uniforms(self.program, {"t_colour": SOURCE_UNIT,
                                     "u_straight_alpha": self.transparent})
-        self.vao.render(moderngl.TRIANGLES, vertices=3)
+        self.triangle.render()
         ctx.scissor = None
 
     def release(self) -> None:
-        for obj in (self.vao, self.framebuffer, self.output):
+        for obj in (self.triangle, self.framebuffer, self.output):
             obj.release()
 
 
@@ -60,7 +61,7 @@ class MultisampleResolve:
         self.geometry = geometry
         self.program = program(ctx, self.shader, {"MSAA_SAMPLES": samples,
                                                   "RESOLVE_GEOMETRY": geometry})
-        self.vao = ctx.vertex_array(self.program, [])
+        self.triangle = FullscreenTriangle(ctx, self.program)
         self.target = GBuffer(ctx, size, normals=geometry)
         if geometry:
             framebuffer = self.target.framebuffer
@@ -90,13 +91,13 @@ class MultisampleResolve:
         else:
             ctx.disable(moderngl.DEPTH_TEST)
         set_uniforms(self.program, values)
-        self.vao.render(moderngl.TRIANGLES, vertices=3)
+        self.triangle.render()
         ctx.scissor = None
         if self.geometry:
             ctx.depth_func = "<"
 
     def release(self) -> None:
-        self.vao.release()
+        self.triangle.release()
         if self.framebuffer is not self.target.framebuffer:
             self.framebuffer.release()
         self.target.release()

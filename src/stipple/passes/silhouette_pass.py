@@ -18,6 +18,7 @@ import numpy as np
 from ..camera import Framing
 from ..gpu.programs import program, set_uniforms
 from ..style import Style
+from .fullscreen import FullscreenTriangle
 from .gbuffer import GBuffer
 
 NORMAL_UNIT, DEPTH_UNIT = 5, 6
@@ -65,7 +66,7 @@ class SilhouettePass:
             "DIAGONAL_REACH": diagonal is not None,
             "DIAGONAL_REACH_BEFORE": diagonal[0] if diagonal else None,
             "DIAGONAL_REACH_AFTER": diagonal[1] if diagonal else None})
-        self.vao = ctx.vertex_array(self.program, [])
+        self.triangle = FullscreenTriangle(ctx, self.program)
         self._framebuffers: dict[int, object] = {}
 
     def framebuffer_for(self, target: GBuffer):
@@ -100,12 +101,12 @@ class SilhouettePass:
             source.depth.use(DEPTH_UNIT)
             values["t_depth"] = DEPTH_UNIT
         set_uniforms(self.program, values)
-        self.vao.render(moderngl.TRIANGLES, vertices=3)
+        self.triangle.render()
         ctx.disable(moderngl.BLEND)
         ctx.blend_func = moderngl.DEFAULT_BLENDING
         ctx.scissor = None
 
     def release(self) -> None:
-        for obj in (self.vao, *self._framebuffers.values()):
+        for obj in (self.triangle, *self._framebuffers.values()):
             obj.release()
         self._framebuffers.clear()
