@@ -10,13 +10,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from .errors import UsageError
-from .style import parse_choice, parse_number, parse_vector
+from .style import option, parse_choice, parse_number, parse_option_fields, parse_vector
 
 PROJECTIONS = ("perspective", "ortho")
 UP_AXES = ("x", "y", "z")
@@ -48,30 +48,23 @@ def parse_size(value: Any, what: str = "--size") -> tuple[int, int]:
     return width, height
 
 
-def _field(default, parse, help, metavar=""):
-    return field(default=default, metadata={"parse": parse, "help": help, "metavar": metavar,
-                                            "flag": None, "negatable": False})
-
-
 @dataclass(frozen=True)
 class Camera:
-    view: tuple[float, float] = _field(
+    view: tuple[float, float] = option(
         (0.0, 0.0), lambda v, w: parse_vector(v, 2, w),
         "azimuth,elevation in degrees; 0,0 looks at the object from its +z side, positive "
         "azimuth turns toward +x, positive elevation raises toward +y", "AZ,EL")
-    up: str = _field("y", parse_choice(UP_AXES), "the object's up axis", "AXIS")
-    zoom: float = _field(1.0, parse_number(float, 0.0, 1000.0, lo_open=True),
+    up: str = option("y", parse_choice(UP_AXES), "the object's up axis", "AXIS")
+    zoom: float = option(1.0, parse_number(float, 0.0, 1000.0, lo_open=True),
                          "1 fits the object, 2 is twice as close", "Z")
-    fov: float = _field(30.0, parse_number(float, 1.0, 170.0),
+    fov: float = option(30.0, parse_number(float, 1.0, 170.0),
                         "vertical field of view in degrees (perspective)", "DEG")
-    projection: str = _field("perspective", parse_choice(PROJECTIONS), "projection", "KIND")
-    size: tuple[int, int] = _field((1600, 1200), parse_size, "image size in pixels",
+    projection: str = option("perspective", parse_choice(PROJECTIONS), "projection", "KIND")
+    size: tuple[int, int] = option((1600, 1200), parse_size, "image size in pixels",
                                    "WIDTHxHEIGHT")
 
     def __post_init__(self):
-        for f in dataclasses.fields(self):
-            name = "--" + f.name.replace("_", "-")
-            object.__setattr__(self, f.name, f.metadata["parse"](getattr(self, f.name), name))
+        parse_option_fields(self)
 
     def replace(self, **changes: Any) -> "Camera":
         return dataclasses.replace(self, **changes)

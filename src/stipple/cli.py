@@ -17,7 +17,7 @@ import click
 from . import __version__
 from .camera import camera_fields
 from .errors import StippleError, UsageError
-from .style import preset_description, preset_names, style_fields
+from .style import option_flag, preset_description, preset_names, style_fields
 from .volume import volume_fields
 
 EXIT_CODES_HELP = ("Exit codes: 0 ok, 2 usage error, 3 bad input data, 4 no OpenGL driver, "
@@ -34,7 +34,7 @@ def _field_options(fields: dict, skip: tuple[str, ...] = (), defaults: dict | No
         if name in skip:
             continue
         meta = f.metadata
-        flag = meta.get("flag") or "--" + name.replace("_", "-")
+        flag = option_flag(f)
         default = (defaults or {}).get(name, f.default)
         shown = "" if default is None else (
             ",".join(f"{v:g}" for v in default) if isinstance(default, tuple) and

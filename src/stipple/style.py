@@ -138,11 +138,24 @@ def aa_mode(aa: str) -> tuple[str, int]:
     return mode, int(count) if count else 1
 
 
-def _opt(default: Any, parse: Callable[[Any, str], Any], help: str, metavar: str = "",
-         flag: str | None = None, negatable: bool = False):
-    """A Style field with what the CLI needs to expose it."""
+def option(default: Any, parse: Callable[[Any, str], Any], help: str, metavar: str = "",
+           flag: str | None = None, negatable: bool = False, multiple: bool = False):
+    """A field of Style, Camera or VolumeOptions with what the CLI needs to expose it: its
+    parser, help text and metavar; ``flag`` where it is not ``--field-name``, ``negatable``
+    for a --x/--no-x pair, ``multiple`` for a repeatable flag."""
     return field(default=default, metadata={
-        "parse": parse, "help": help, "metavar": metavar, "flag": flag, "negatable": negatable})
+        "parse": parse, "help": help, "metavar": metavar, "flag": flag, "negatable": negatable,
+        "multiple": multiple})
+
+
+def parse_option_fields(options: Any) -> None:
+    """Run every field's parser on its value, naming the flag in errors; for the frozen
+    dataclasses' ``__post_init__``. A field left at a default of None stays None."""
+    for f in dataclasses.fields(options):
+        value = getattr(options, f.name)
+        if value is None and f.default is None:
+            continue
+        object.__setattr__(options, f.name, f.metadata["parse"](value, option_flag(f)))
 
 
 TONES = ("stipple", "three-tone", "plain")
@@ -155,68 +168,63 @@ NOISE_FILTERS = ("nearest", "linear")
 class Style:
     """Every parameter of the look. Defaults are the bare method of paper section 3.1."""
 
-    tone: str = _opt("stipple", parse_choice(TONES),
-                     "stipple: black dots; three-tone: paper, grey and ink; plain: the continuous "
-                     "shade, unstippled", "MODE")
-    lighting: str = _opt("linear", parse_choice(LIGHTING_MODELS),
-                         "linear: I = a + max(L.N,0) d; gamma: I = a + ((L.N+1)/2)^alpha d",
-                         "MODEL")
-    gamma: float = _opt(1.0, parse_number(float, 0.0, 20.0, lo_open=True),
-                        "alpha of the gamma lighting model (giving it selects that model)",
-                        "ALPHA")
-    ambient: float = _opt(0.1, parse_number(float, 0.0, 1.0), "ambient product a", "A")
-    diffuse: float = _opt(0.9, parse_number(float, 0.0, 1.0), "diffuse product d", "D")
-    light: tuple[float, float, float] = _opt(
+    tone: str = option("stipple", parse_choice(TONES),
+                       "stipple: black dots; three-tone: paper, grey and ink; plain: the "
+                       "continuous shade, unstippled", "MODE")
+    lighting: str = option("linear", parse_choice(LIGHTING_MODELS),
+                           "linear: I = a + max(L.N,0) d; gamma: I = a + ((L.N+1)/2)^alpha d",
+                           "MODEL")
+    gamma: float = option(1.0, parse_number(float, 0.0, 20.0, lo_open=True),
+                          "alpha of the gamma lighting model (giving it selects that model)",
+                          "ALPHA")
+    ambient: float = option(0.1, parse_number(float, 0.0, 1.0), "ambient product a", "A")
+    diffuse: float = option(0.9, parse_number(float, 0.0, 1.0), "diffuse product d", "D")
+    light: tuple[float, float, float] = option(
         (-1.0, 1.0, 1.0), lambda v, w: parse_vector(v, 3, w),
         "direction toward the light in camera space (x right, y up, z toward the viewer)",
         "X,Y,Z")
-    shading: str = _opt("fragment", parse_choice(SHADING),
-                        "evaluate lighting per fragment or per vertex (Gouraud)", "WHERE")
-    flat: bool = _opt(False, parse_bool, "shade with face normals instead of smooth ones",
-                      negatable=True)
-    noise_res: int = _opt(128, parse_number(int, *NOISE_RES_RANGE),
-                          "noise texture resolution N (N^3 texels, 8..256)", "N")
-    noise_filter: str = _opt("nearest", parse_choice(NOISE_FILTERS),
-                             "noise texture filtering", "FILTER")
-    noise_scale: float | None = _opt(None, parse_number(float, 0.0, 1e6, lo_open=True),
-                                     "texels across the object; overrides --dot-size", "TEXELS")
-    dot_size: float | str = _opt(1.5, parse_length,
-                                 "size of one noise texel on screen at the default framing, in "
-                                 "pixels or with a unit (0.2mm, needs --dpi)", "LENGTH")
-    seed: int = _opt(0, parse_number(int, 0, 2**32 - 1), "noise seed", "SEED")
-    transparent: bool = _opt(False, parse_bool, "transparent background instead of white paper",
-                             negatable=True)
-    aa: str = _opt("none", parse_aa,
-                   "anti-aliased dots: ssaa:K renders K times larger and filters down (K 2-4); "
-                   "msaa:K the driver's multisampling, shaded per sample; tangent:N averages N "
-                   "stipple tests on a disc in the tangent plane (N 4, 8, 16; paper section "
-                   "3.2); analytic filters each dot over the pixel's footprint in the noise",
-                   "none|ssaa:K|msaa:K|tangent:N|analytic")
-    aa_radius: float = _opt(0.5, parse_number(float, 0.0, 8.0, lo_open=True),
-                            "radius of the tangent-plane disc of --aa tangent:N, in noise texels",
-                            "TEXELS")
-    silhouettes: bool = _opt(False, parse_bool,
-                             "outlines and creases from the normal and depth maps (paper "
-                             "section 4)", negatable=True)
-    line_width: float | str = _opt(1.5, parse_length,
-                                   "outline width in output pixels, or with a unit (0.2mm, "
-                                   "needs --dpi)", "LENGTH")
-    line_darkness: float = _opt(1.0, parse_number(float, 0.0, 1.0),
-                                "ink of the outlines: 1 black, 0 none", "D")
-    edge_normal: float = _opt(1.0, parse_number(float, 0.0, 2.0, lo_open=True),
-                              "crease threshold: length of the difference of the unit normals "
-                              "across a line (1 is 60 degrees, 1.41 a right angle)", "T")
-    edge_depth: float = _opt(0.02, parse_number(float, 0.0, 10.0, lo_open=True),
-                             "occlusion threshold: distance off the neighbour's tangent plane, "
-                             "relative to the depth (grazing planes draw no lines)", "T")
+    shading: str = option("fragment", parse_choice(SHADING),
+                          "evaluate lighting per fragment or per vertex (Gouraud)", "WHERE")
+    flat: bool = option(False, parse_bool, "shade with face normals instead of smooth ones",
+                        negatable=True)
+    noise_res: int = option(128, parse_number(int, *NOISE_RES_RANGE),
+                            "noise texture resolution N (N^3 texels, 8..256)", "N")
+    noise_filter: str = option("nearest", parse_choice(NOISE_FILTERS),
+                               "noise texture filtering", "FILTER")
+    noise_scale: float | None = option(None, parse_number(float, 0.0, 1e6, lo_open=True),
+                                       "texels across the object; overrides --dot-size", "TEXELS")
+    dot_size: float | str = option(1.5, parse_length,
+                                   "size of one noise texel on screen at the default framing, in "
+                                   "pixels or with a unit (0.2mm, needs --dpi)", "LENGTH")
+    seed: int = option(0, parse_number(int, 0, 2**32 - 1), "noise seed", "SEED")
+    transparent: bool = option(False, parse_bool, "transparent background instead of white paper",
+                               negatable=True)
+    aa: str = option("none", parse_aa,
+                     "anti-aliased dots: ssaa:K renders K times larger and filters down (K 2-4); "
+                     "msaa:K the driver's multisampling, shaded per sample; tangent:N averages N "
+                     "stipple tests on a disc in the tangent plane (N 4, 8, 16; paper section "
+                     "3.2); analytic filters each dot over the pixel's footprint in the noise",
+                     "none|ssaa:K|msaa:K|tangent:N|analytic")
+    aa_radius: float = option(0.5, parse_number(float, 0.0, 8.0, lo_open=True),
+                              "radius of the tangent-plane disc of --aa tangent:N, in noise texels",
+                              "TEXELS")
+    silhouettes: bool = option(False, parse_bool,
+                               "outlines and creases from the normal and depth maps (paper "
+                               "section 4)", negatable=True)
+    line_width: float | str = option(1.5, parse_length,
+                                     "outline width in output pixels, or with a unit (0.2mm, "
+                                     "needs --dpi)", "LENGTH")
+    line_darkness: float = option(1.0, parse_number(float, 0.0, 1.0),
+                                  "ink of the outlines: 1 black, 0 none", "D")
+    edge_normal: float = option(1.0, parse_number(float, 0.0, 2.0, lo_open=True),
+                                "crease threshold: length of the difference of the unit normals "
+                                "across a line (1 is 60 degrees, 1.41 a right angle)", "T")
+    edge_depth: float = option(0.02, parse_number(float, 0.0, 10.0, lo_open=True),
+                               "occlusion threshold: distance off the neighbour's tangent plane, "
+                               "relative to the depth (grazing planes draw no lines)", "T")
 
     def __post_init__(self):
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if value is None and f.default is None:
-                continue
-            parsed = f.metadata["parse"](value, option_name(f.name))
-            object.__setattr__(self, f.name, parsed)
+        parse_option_fields(self)
 
     def replace(self, **changes: Any) -> "Style":
         """A copy with some fields changed; ``gamma`` alone also selects the gamma model."""
@@ -237,6 +245,11 @@ def style_fields() -> dict[str, dataclasses.Field]:
 
 def option_name(field_name: str) -> str:
     return "--" + field_name.replace("_", "-")
+
+
+def option_flag(f: dataclasses.Field) -> str:
+    """The CLI flag of an option field."""
+    return f.metadata.get("flag") or option_name(f.name)
 
 
 # -- presets and style files -----------------------------------------------------------------

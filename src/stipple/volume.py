@@ -20,8 +20,7 @@ import sys
 import time
 import warnings
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -30,7 +29,8 @@ from .errors import InputError, UsageError
 from .gpu.context import capabilities
 from .image import StippleImage
 from .render import Renderer, resolve
-from .style import Style, parse_bool, parse_choice, parse_number
+from .style import (Style, option, parse_bool, parse_choice, parse_number,
+                    parse_option_fields)
 
 MODES = ("iso", "dvr")
 TEXEL_MAX = 65535          # scalars live in a normalised 16-bit texture
@@ -128,57 +128,40 @@ def parse_ranges(value: Any, what: str) -> tuple[Range, ...]:
     return tuple(_parse_range(item, what) for item in items)
 
 
-def parse_optional_float(value: Any, what: str) -> float | None:
-    if value is None:
-        return None
-    number = parse_number(float)(value, what)
-    return number
-
-
-def _vopt(default: Any, parse: Callable[[Any, str], Any], help: str, metavar: str = "",
-          flag: str | None = None, negatable: bool = False, multiple: bool = False):
-    """A VolumeOptions field with what the CLI needs to expose it (as ``style._opt``)."""
-    return field(default=default, metadata={
-        "parse": parse, "help": help, "metavar": metavar, "flag": flag, "negatable": negatable,
-        "multiple": multiple})
-
-
 @dataclass(frozen=True)
 class VolumeOptions:
     """How scalar values become a picture. Values are in the data's own units (Hounsfield
     units for a CT)."""
 
-    mode: str = _vopt("iso", parse_choice(MODES),
-                      "iso: the first entry of each ray into the ranges, drawn as a surface; "
-                      "dvr: direct volume rendering, one stipple test at half opacity", "MODE")
-    iso: float | None = _vopt(None, parse_optional_float,
-                              "iso mode: the surface value [default: the lower end of the first "
-                              "range, else the middle of the window]", "VALUE")
-    window: tuple[float, float] | None = _vopt(
+    mode: str = option("iso", parse_choice(MODES),
+                       "iso: the first entry of each ray into the ranges, drawn as a surface; "
+                       "dvr: direct volume rendering, one stipple test at half opacity", "MODE")
+    iso: float | None = option(None, parse_number(float),
+                               "iso mode: the surface value [default: the lower end of the first "
+                               "range, else the middle of the window]", "VALUE")
+    window: tuple[float, float] | None = option(
         None, parse_window, "the values of interest, LO:HI: iso mode's default surface is at "
         "its middle, and dvr without ranges ramps opacity from its middle to HI [default: the "
         "data's 1st to 99th percentile]", "LO:HI")
-    ranges: tuple[Range, ...] = _vopt(
+    ranges: tuple[Range, ...] = option(
         (), parse_ranges, "a scalar range that carries stipples, repeatable; LO: or :HI are open; "
         "in dvr it may carry its own opacity, 300:3000=0.8", "LO:HI[=OPACITY]", flag="--range",
         multiple=True)
-    opacity: float = _vopt(0.3, parse_number(float, 0.0, 1.0),
-                           "dvr: opacity per voxel of ranges without their own, and at the top "
-                           "of the ramp used when no range is given", "ALPHA")
-    step: float = _vopt(0.5, parse_number(float, 0.05, 4.0),
-                        "ray step in voxels (smaller: finer and slower)", "VOXELS")
-    smooth: float = _vopt(1.0, parse_number(float, 0.0, 4.0),
-                          "blur (Gaussian sigma in voxels) of the copy that normals are taken "
-                          "from, so a scan's noise does not speckle the shading; 0: the data "
-                          "itself", "SIGMA")
-    composite: bool = _vopt(False, parse_bool,
-                            "dvr: stipple every sample and composite them into greys, instead "
-                            "of one black-or-white test per pixel", negatable=True)
+    opacity: float = option(0.3, parse_number(float, 0.0, 1.0),
+                            "dvr: opacity per voxel of ranges without their own, and at the top "
+                            "of the ramp used when no range is given", "ALPHA")
+    step: float = option(0.5, parse_number(float, 0.05, 4.0),
+                         "ray step in voxels (smaller: finer and slower)", "VOXELS")
+    smooth: float = option(1.0, parse_number(float, 0.0, 4.0),
+                           "blur (Gaussian sigma in voxels) of the copy that normals are taken "
+                           "from, so a scan's noise does not speckle the shading; 0: the data "
+                           "itself", "SIGMA")
+    composite: bool = option(False, parse_bool,
+                             "dvr: stipple every sample and composite them into greys, instead "
+                             "of one black-or-white test per pixel", negatable=True)
 
     def __post_init__(self):
-        for f in dataclasses.fields(self):
-            parsed = f.metadata["parse"](getattr(self, f.name), volume_option_name(f.name))
-            object.__setattr__(self, f.name, parsed)
+        parse_option_fields(self)
 
     def replace(self, **changes: Any) -> "VolumeOptions":
         unknown = sorted(set(changes) - set(volume_fields()))
@@ -189,11 +172,6 @@ class VolumeOptions:
 
 def volume_fields() -> dict[str, dataclasses.Field]:
     return {f.name: f for f in dataclasses.fields(VolumeOptions)}
-
-
-def volume_option_name(field_name: str) -> str:
-    flag = volume_fields()[field_name].metadata.get("flag")
-    return flag or "--" + field_name.replace("_", "-")
 
 
 # -- the volume on the GPU's terms ----------------------------------------------------------
