@@ -269,10 +269,8 @@ def _style_from_mapping(data: Any, where: str) -> Style:
         if key not in known:
             raise UsageError(f"{where}: unknown style parameter {key!r} "
                              f"(known: {', '.join(sorted(known))})")
-    if "gamma" in data and "lighting" not in data:
-        data["lighting"] = "gamma"
     try:
-        return Style(**data)
+        return Style().replace(**data)  # replace: a lone gamma selects the gamma model
     except UsageError as exc:
         raise UsageError(f"{where}: {exc}") from None
 
@@ -308,12 +306,13 @@ def load_style(name_or_path: str | Path | Style | None) -> Style:
     if text not in preset_names():
         raise UsageError(f"unknown style {text!r} (presets: {', '.join(preset_names())}; "
                          "or give a path to a .toml or .json file)")
-    data = tomllib.loads(resources.files("stipple").joinpath("presets", f"{text}.toml")
+    return _style_from_mapping(_preset_data(text), f"preset {text}")
+
+
+def _preset_data(name: str) -> dict[str, Any]:
+    return tomllib.loads(resources.files("stipple").joinpath("presets", f"{name}.toml")
                          .read_text(encoding="utf-8"))
-    return _style_from_mapping(data, f"preset {text}")
 
 
 def preset_description(name: str) -> str:
-    data = tomllib.loads(resources.files("stipple").joinpath("presets", f"{name}.toml")
-                         .read_text(encoding="utf-8"))
-    return str(data.get("description", ""))
+    return str(_preset_data(name).get("description", ""))
