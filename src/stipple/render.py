@@ -43,8 +43,14 @@ def resolve(style: Style | str | None = None, camera: Camera | None = None,
     return style, camera
 
 
+def _size_limit() -> int:
+    """The most pixels a side a render target may have on this driver."""
+    caps = capabilities()
+    return min(caps.max_texture_size, caps.max_renderbuffer_size)
+
+
 def check_size(size: tuple[int, int]) -> None:
-    limit = min(capabilities().max_texture_size, capabilities().max_renderbuffer_size)
+    limit = _size_limit()
     if max(size) > limit:
         raise UsageError(f"--size {size[0]}x{size[1]} is beyond the driver's maximum of "
                          f"{limit} pixels a side")
@@ -58,8 +64,7 @@ def _megapixels(box: tuple[int, int, int, int] | None, size: tuple[int, int]) ->
 def check_supersampled_size(size: tuple[int, int], factor: int) -> None:
     """``--aa ssaa:K`` renders K times larger: refuse, with what to do instead, when that is
     beyond the driver."""
-    caps = capabilities()
-    limit = min(caps.max_texture_size, caps.max_renderbuffer_size)
+    limit = _size_limit()
     width, height = size[0] * factor, size[1] * factor
     if max(width, height) > limit:
         largest = limit // factor
@@ -72,6 +77,7 @@ def check_supersampled_size(size: tuple[int, int], factor: int) -> None:
 def check_multisampling(samples: int) -> None:
     """``--aa msaa:K`` needs K samples on every G-buffer format and per-sample shading; without
     the latter MSAA shades once per pixel and leaves stipples two-valued, so it is refused."""
+    # imported here, at call time, so that a test can stand in for the driver
     from .gpu.context import per_sample_shading_available
 
     info = get_context().info
@@ -84,6 +90,11 @@ def check_multisampling(samples: int) -> None:
         raise GPUError(f"--aa msaa:{samples} needs per-sample shading (OpenGL 4.0 or "
                        "GL_ARB_sample_shading), which this driver lacks: MSAA alone shades "
                        "once per pixel and leaves stipples black and white; use ssaa:K instead")
+
+
+def check_dpi(dpi: float | None) -> None:
+    if dpi is not None and not (dpi > 0):
+        raise UsageError(f"--dpi must be positive, got {dpi}")
 
 
 def noise_scale_for(style: Style, pixels_per_unit: float, dpi: float | None) -> float:
@@ -188,12 +199,12 @@ class Renderer:
             self._make_post_passes()
         if self._stages is not None:
             return self._stages
-        megapixels = self.render_size[0] * self.render_size[1] / 1e6
-        stages = [("scene", self._scene, megapixels)]
+        stages = [("scene", self._scene, _megapixels(None, self.render_size))]
         # Post passes are scissored to the object's box on screen: bare paper needs no work.
         if self.msaa_resolve is not None:
             box = self.screen_box(margin=1)
-            stages.append(("msaa_resolve", lambda box=box: self.msaa_resolve.render(self.gbuffer, box),
+            stages.append(("msaa_resolve",
+                           lambda box=box: self.msaa_resolve.render(self.gbuffer, box),
                            _megapixels(box, self.render_size)))
         if self.silhouette is not None:
             gbuffer = self.msaa_resolve.target if self.msaa_resolve is not None else self.gbuffer
@@ -286,8 +297,7 @@ def render(mesh: Any, style: Style | str | None = None, camera: Camera | None = 
     Style or Camera fields, e.g. ``render("bunny.ply", "charcoal", gamma=2.7, size=(800, 600))``.
     """
     style, camera = resolve(style, camera, **overrides)
-    if dpi is not None and not (dpi > 0):
-        raise UsageError(f"--dpi must be positive, got {dpi}")
+    check_dpi(dpi)
     data = load_mesh(mesh)
     renderer = SurfaceRenderer(data, style, camera, dpi)
     try:

@@ -28,7 +28,7 @@ from .camera import Camera
 from .errors import InputError, UsageError
 from .gpu.context import capabilities
 from .image import StippleImage
-from .render import Renderer, resolve
+from .render import Renderer, check_dpi, resolve
 from .style import (Style, option, parse_bool, parse_choice, parse_number,
                     parse_option_fields)
 
@@ -626,8 +626,7 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
     if camera is None:
         camera = Camera(up="z")
     style, camera = resolve(style, camera, **rest)
-    if dpi is not None and not (dpi > 0):
-        raise UsageError(f"--dpi must be positive, got {dpi}")
+    check_dpi(dpi)
     if isinstance(source, ScalarField):
         if any(v is not None for v in (shape, dtype, spacing, series)):
             raise UsageError("shape, dtype, spacing and series describe a volume to load; a "
