@@ -78,6 +78,12 @@ def camera_fields() -> dict[str, dataclasses.Field]:
     return {f.name: f for f in dataclasses.fields(Camera)}
 
 
+def box_corners(lo, hi) -> np.ndarray:
+    """The 8 corners of the axis-aligned box [lo, hi], homogeneous: an (8, 4) array."""
+    return np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                     for z in (lo[2], hi[2])], dtype=np.float64)
+
+
 def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
     forward = target - eye
     forward /= np.linalg.norm(forward)

@@ -11,7 +11,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .camera import Camera, camera_fields, frame
+from .camera import Camera, box_corners, camera_fields, frame
 from .errors import GPUError, UsageError
 from .gpu.context import capabilities, get_context, per_sample_shading
 from .gpu.programs import column_major, set_uniforms
@@ -178,9 +178,7 @@ class Renderer:
         on bare paper are scissored to it. None where the box reaches behind the camera (then
         the whole picture)."""
         lo, hi = (np.asarray(v, dtype=np.float64) for v in self.object_bounds())
-        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                            for z in (lo[2], hi[2])])
-        clip = corners @ (self.framing.projection @ self.framing.model_view).T
+        clip = box_corners(lo, hi) @ (self.framing.projection @ self.framing.model_view).T
         if (clip[:, 3] <= 1e-9).any():
             return None
         ndc = clip[:, :2] / clip[:, 3:4]

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .camera import Camera
+from .camera import Camera, box_corners
 from .errors import InputError, UsageError
 from .gpu.context import capabilities
 from .image import StippleImage
@@ -338,8 +338,7 @@ def _tex_to_object(volume, shape_zyx: tuple[int, int, int], spacing: np.ndarray)
     index_to_lps[:3, :3] = direction * spacing
     index_to_lps[:3, 3] = volume.origin
     tex_to_lps = index_to_lps @ tex_to_index
-    corners = np.array([[x, y, z, 1.0] for x in (0, 1) for y in (0, 1) for z in (0, 1)])
-    lps = (tex_to_lps @ corners.T).T[:, :3]
+    lps = (tex_to_lps @ box_corners((0, 0, 0), (1, 1, 1)).T).T[:, :3]
     low, extent = lps.min(axis=0), float((lps.max(axis=0) - lps.min(axis=0)).max())
     lps_to_object = np.eye(4)
     lps_to_object[:3, :3] /= extent
@@ -511,10 +510,7 @@ class VolumeRenderer(Renderer):
 
     def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """The object-space box around the proxy box: post passes are scissored to it."""
-        lo, hi = self.box
-        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                            for z in (lo[2], hi[2])])
-        points = (self.field.tex_to_object @ corners.T).T[:, :3]
+        points = (self.field.tex_to_object @ box_corners(*self.box).T).T[:, :3]
         return points.min(axis=0), points.max(axis=0)
 
     def release(self) -> None:
