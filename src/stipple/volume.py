@@ -28,6 +28,7 @@ from .camera import Camera, box_corners
 from .errors import InputError, UsageError
 from .gpu.context import capabilities
 from .image import StippleImage
+from .passes.volume_pass import MAX_RANGES, VolumePass
 from .render import Renderer, check_dpi, resolve
 from .style import (Style, option, parse_bool, parse_choice, parse_number,
                     parse_option_fields)
@@ -35,7 +36,6 @@ from .style import (Style, option, parse_bool, parse_choice, parse_number,
 MODES = ("iso", "dvr")
 TEXEL_MAX = 65535          # scalars live in a normalised 16-bit texture
 BRICK_SIZE = 8              # voxels per side of one empty-space-skipping brick
-MAX_RANGES = 8             # as many as raycast.glsl takes
 PROGRESS_AFTER_S = 2.0     # show progress when a render is expected to take longer
 
 
@@ -485,8 +485,6 @@ class VolumeRenderer(Renderer):
         """``field`` reuses a prepared ScalarField (several views or modes of one volume);
         ``skip_empty=False`` samples every brick (to measure what empty-space skipping saves:
         the picture is the same)."""
-        from .passes.volume_pass import VolumePass
-
         self.options = options = options if options is not None else VolumeOptions()
         self.field = field if field is not None else prepare_field(as_volume(volume))
         self.mapping = resolve_mapping(options, self.field)
