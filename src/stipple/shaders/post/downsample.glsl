@@ -6,8 +6,9 @@
 #include "lib/fullscreen.glsl"
 
 #if defined FRAGMENT_SHADER
+#include "lib/resolve.glsl"
+
 uniform sampler2D t_colour;       // paper brightness and coverage, SSAA_FACTOR times larger
-uniform bool u_straight_alpha;    // transparent output: brightness of the covered part alone
 
 layout(location = 0) out vec4 o_colour;
 
@@ -32,11 +33,6 @@ void main() {
             sum += tap_weight(i) * tap_weight(j) * texture(t_colour, at);
         }
     }
-    float paper = sum.r;
-    if (u_straight_alpha && sum.a > 0.0) {
-        // paper samples count 1 with coverage 0: take them out of the mean
-        paper = clamp((sum.r - (1.0 - sum.a)) / sum.a, 0.0, 1.0);
-    }
-    o_colour = vec4(vec3(paper), sum.a);
+    o_colour = resolved_colour(sum);
 }
 #endif

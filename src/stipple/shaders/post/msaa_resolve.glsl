@@ -5,8 +5,9 @@
 #include "lib/fullscreen.glsl"
 
 #if defined FRAGMENT_SHADER
+#include "lib/resolve.glsl"
+
 uniform sampler2DMS t_colour_ms;
-uniform bool u_straight_alpha;
 #if defined RESOLVE_GEOMETRY
 uniform sampler2DMS t_normal_ms;
 uniform sampler2DMS t_depth_ms;
@@ -21,12 +22,7 @@ void main() {
     for (int s = 0; s < MSAA_SAMPLES; ++s) {
         sum += texelFetch(t_colour_ms, p, s);
     }
-    sum /= float(MSAA_SAMPLES);
-    float paper = sum.r;
-    if (u_straight_alpha && sum.a > 0.0) {
-        paper = clamp((sum.r - (1.0 - sum.a)) / sum.a, 0.0, 1.0);
-    }
-    o_colour = vec4(vec3(paper), sum.a);
+    o_colour = resolved_colour(sum / float(MSAA_SAMPLES));
 #if defined RESOLVE_GEOMETRY
     float nearest = 1.0;
     vec4 normal = texelFetch(t_normal_ms, p, 0);
