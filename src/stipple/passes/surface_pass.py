@@ -21,6 +21,7 @@ NOISE_CDF_UNIT = 1
 
 def style_defines(style: Style) -> dict[str, object]:
     """Compile-time switches for a style, shared by every pass that shades and stipples."""
+    aa, count = aa_mode(style.aa)
     return {
         "GAMMA_LIGHTING": style.lighting == "gamma",
         "NOISE_LINEAR": style.noise_filter == "linear",
@@ -28,9 +29,9 @@ def style_defines(style: Style) -> dict[str, object]:
         "TONE_THREE": style.tone == "three-tone",
         "VERTEX_SHADING": style.shading == "vertex",
         # anti-aliasing inside stippled_paper (lib/stipple.glsl); ssaa and msaa need no define
-        "AA_TANGENT": aa_mode(style.aa)[0] == "tangent",
-        "AA_SAMPLES": aa_mode(style.aa)[1] if aa_mode(style.aa)[0] == "tangent" else None,
-        "AA_ANALYTIC": style.aa == "analytic",
+        "AA_TANGENT": aa == "tangent",
+        "AA_SAMPLES": count if aa == "tangent" else None,
+        "AA_ANALYTIC": aa == "analytic",
     }
 
 
@@ -80,7 +81,7 @@ def front_to_back(positions: np.ndarray, indices: np.ndarray,
 
 class SurfacePass:
     shader = "surface/surface.glsl"
-    writes_view_depth = True  # the normal target's alpha holds -z_camera (see GBuffer)
+    writes_view_depth = True  # the normal target's alpha holds -z_camera (see gbuffer.py)
 
     def __init__(self, ctx, mesh: MeshData, style: Style, model_view: np.ndarray | None = None):
         self.ctx = ctx

@@ -49,8 +49,7 @@ class VolumePass:
         """``field`` is a ``stipple.volume.ScalarField``; ``occupancy`` [z, y, x] uint8 per
         brick (255: rays sample it); ``box`` the proxy box in texture coordinates;
         ``smoothed``, texels like the field's to take normals from (None: the field's own);
-        ``ranges``
-        (texel units, opacity) or None for the DVR opacity ramp: 0 at ``ramp[0]``,
+        ``ranges`` (texel units, opacity) or None for the DVR opacity ramp: 0 at ``ramp[0]``,
         ``opacity`` from ``ramp[1]`` up."""
         import moderngl
 
