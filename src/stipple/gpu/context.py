@@ -29,12 +29,6 @@ class Capabilities:
     max_samples: int
     max_renderbuffer_size: int
     sample_shading: bool
-    timer_queries: bool
-
-    @property
-    def is_software(self) -> bool:
-        name = self.renderer.lower()
-        return any(word in name for word in ("llvmpipe", "softpipe", "swrast", "swiftshader"))
 
 
 def get_context():
@@ -79,7 +73,6 @@ def capabilities() -> Capabilities:
         max_samples=int(info.get("GL_MAX_SAMPLES", 1)),
         max_renderbuffer_size=int(info.get("GL_MAX_RENDERBUFFER_SIZE", 4096)),
         sample_shading=ctx.version_code >= 400 or "GL_ARB_sample_shading" in exts,
-        timer_queries=ctx.version_code >= 330,
     )
     return _caps
 
