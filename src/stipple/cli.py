@@ -24,6 +24,17 @@ EXIT_CODES_HELP = ("Exit codes: 0 ok, 2 usage error, 3 bad input data, 4 no Open
                    "5 cannot write the output, 1 internal error.")
 
 
+def _shown_default(default: Any) -> str:
+    """A field's default as --help shows it: vectors as -1,1,1, sizes as 1600x1200."""
+    if default is None:
+        return ""
+    if isinstance(default, tuple):
+        if all(isinstance(v, float) for v in default):
+            return ",".join(f"{v:g}" for v in default)
+        return "x".join(str(v) for v in default)
+    return str(default)
+
+
 def _field_options(fields: dict, skip: tuple[str, ...] = (), defaults: dict | None = None):
     """click options generated from dataclass fields, so flags and Style never drift apart.
 
@@ -36,10 +47,7 @@ def _field_options(fields: dict, skip: tuple[str, ...] = (), defaults: dict | No
         meta = f.metadata
         flag = option_flag(f)
         default = (defaults or {}).get(name, f.default)
-        shown = "" if default is None else (
-            ",".join(f"{v:g}" for v in default) if isinstance(default, tuple) and
-            all(isinstance(v, float) for v in default) else
-            "x".join(str(v) for v in default) if isinstance(default, tuple) else str(default))
+        shown = _shown_default(default)
         help_text = meta["help"] + (f" [default: {shown}]" if shown and not meta["negatable"]
                                     else "")
         if meta.get("negatable"):
