@@ -16,7 +16,6 @@ import platform
 import statistics
 import sys
 import time
-from typing import Callable
 
 from .camera import Camera, parse_size
 from .errors import StippleError, UsageError
@@ -55,15 +54,18 @@ def time_frame(renderer: Renderer) -> float:
 
 
 def time_interleaved(renderers: dict[str, Renderer], repeat: int,
-                     tick: Callable[[], None] | None = None) -> dict[str, list[float]]:
+                     progress: bool = False) -> dict[str, list[float]]:
+    """Frame times of every renderer, ``repeat`` rounds; ``progress``: a dot on stderr a round."""
     for renderer in renderers.values():  # warm-up: compile, upload, first-touch the targets
         time_frame(renderer)
     samples: dict[str, list[float]] = {name: [] for name in renderers}
     for _ in range(repeat):
         for name, renderer in renderers.items():
             samples[name].append(time_frame(renderer))
-        if tick:
-            tick()
+        if progress:
+            print(".", end="", file=sys.stderr, flush=True)
+    if progress:
+        print(file=sys.stderr)
     return samples
 
 
@@ -178,15 +180,12 @@ def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int, progress:
                 if mode in (PLAIN, "stipple"):
                     raise
                 skipped[mode] = str(exc)
-        tick = (lambda: print(".", end="", file=sys.stderr, flush=True)) if progress else None
-        samples = time_interleaved(renderers, repeat, tick)
+        samples = time_interleaved(renderers, repeat, progress)
         passes = time_passes(renderers, max(3, repeat // 3))
         extra = time_readback(renderers["stipple"], max(3, repeat // 3))
     finally:
         for renderer in renderers.values():
             renderer.release()
-    if progress:
-        print(file=sys.stderr)
     report = mode_report(samples)
     for mode, entry in report.items():
         entry["passes"] = passes[mode]
@@ -254,13 +253,10 @@ def bench_volume(case: str, size: tuple[int, int], repeat: int, progress: bool) 
             style, camera = resolve("stipple", Camera(size=size, up="z"), **style_changes)
             renderers[name] = VolumeRenderer(None, style, camera, VolumeOptions(**options),
                                              field=field, skip_empty=skip)
-        tick = (lambda: print(".", end="", file=sys.stderr, flush=True)) if progress else None
-        samples = time_interleaved(renderers, runs, tick)
+        samples = time_interleaved(renderers, runs, progress)
     finally:
         for renderer in renderers.values():
             renderer.release()
-    if progress:
-        print(file=sys.stderr)
     modes, targets = {}, {}
     for name, values in samples.items():
         base_mode = name.split("-")[0]
