@@ -330,13 +330,11 @@ def prepare_field(volume, max_size: int | None = None) -> ScalarField:
 def _tex_to_object(volume, shape_zyx: tuple[int, int, int], spacing: np.ndarray) -> np.ndarray:
     """Texture coordinates -> LPS millimetres -> the unit cube (aspect kept)."""
     dims = np.asarray(shape_zyx[::-1], dtype=np.float64)
-    direction = np.asarray(volume.direction, dtype=np.float64)
     tex_to_index = np.eye(4)
     tex_to_index[:3, :3] = np.diag(dims)
     tex_to_index[:3, 3] = -0.5  # voxel centres sit at integer indices
-    index_to_lps = np.eye(4)
-    index_to_lps[:3, :3] = direction * spacing
-    index_to_lps[:3, 3] = volume.origin
+    # the volume's own placement, with the voxel size of the (maybe downsampled) texels
+    index_to_lps = dataclasses.replace(volume, spacing=tuple(spacing)).index_to_lps
     tex_to_lps = index_to_lps @ tex_to_index
     lps = (tex_to_lps @ box_corners((0, 0, 0), (1, 1, 1)).T).T[:, :3]
     low, extent = lps.min(axis=0), float((lps.max(axis=0) - lps.min(axis=0)).max())
