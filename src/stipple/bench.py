@@ -28,11 +28,11 @@ PLAIN = "plain"
 # The dense case: an icosphere of 20 * 4^8 = 1,310,720 triangles, where per-vertex work dominates
 # and a per-pixel pass weighs less.
 DENSE_SUBDIVISIONS = 8
-# Volume cases (issue 4): the built-in stent CT, and a generated 512^3 16-bit volume.
+# Volume cases: the built-in stent CT, and a generated 512^3 16-bit volume.
 VOLUME_CASES = ("stent", "volume512")
 CASES = ("bunny", "dense") + VOLUME_CASES
 
-# Added-cost targets on llvmpipe, (t_mode - t_stipple) / t_plain, per case (issue 3).
+# Added-cost targets on llvmpipe, (t_mode - t_stipple) / t_plain, per case.
 TARGETS = {
     "bunny": {"silhouettes": 0.6, "tangent:8": 1.0, "analytic": 0.35},
     "dense": {"silhouettes": 0.25, "tangent:8": 1.0, "analytic": 0.35},
@@ -148,7 +148,7 @@ def dense_mesh() -> MeshData:
                             source=f"icosphere({DENSE_SUBDIVISIONS})")
 
 
-# Stippling's frame time over plain shading's, nearest filtering, on llvmpipe (issue 2).
+# Stippling's frame time over plain shading's, nearest filtering, on llvmpipe.
 STIPPLE_RATIO_TARGET = 1.15
 
 
@@ -198,7 +198,7 @@ def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int, progress:
 
 # -- volumes ------------------------------------------------------------------------------------
 
-# Stippling's added cost on llvmpipe, t_stipple / t_plain - 1 per mode (issue 4).
+# Stippling's added cost on llvmpipe, t_stipple / t_plain - 1 per mode.
 VOLUME_TARGET = 0.2
 
 

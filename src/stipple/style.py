@@ -1,7 +1,7 @@
 """The look of a drawing: one ``Style`` dataclass, the single source of truth for every parameter.
 
 The CLI builds its flags from these fields (name, help text, parser), the presets in
-``stipple/presets`` are TOML files of the same fields, and the viewer reads the same names, so a
+``stipple/presets`` are TOML files of the same fields, and a viewer can read the same names, so a
 parameter is defined once, here.
 """
 

@@ -374,7 +374,7 @@ def _fmt(value: float) -> str:
 
 
 def resolve_mapping(options: VolumeOptions, field: ScalarField) -> ScalarMapping:
-    """Defaults of the issue: window = 1st..99th percentile; iso = the lower end of the first
+    """The defaults: window = 1st..99th percentile; iso = the lower end of the first
     range, else the middle of the window. dvr without ranges ramps opacity from the window's
     middle (where the default iso surface lies) to its top, so it shows what iso shows, through
     itself, rather than fogging the whole volume with its commonest values."""

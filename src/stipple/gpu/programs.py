@@ -3,7 +3,7 @@
 Shader files under ``stipple/shaders`` carry no ``#version`` line. A file holds every stage of
 one program behind ``#if defined VERTEX_SHADER`` / ``FRAGMENT_SHADER`` guards, and pulls shared
 functions from ``shaders/lib`` with ``#include "lib/name.glsl"``. The same expansion feeds the
-Python renderer (desktop GLSL 3.30 core) and the web viewer (GLSL ES 3.00), so the two can never
+Python renderer (desktop GLSL 3.30 core) and a WebGL2 viewer (GLSL ES 3.00), so the two can never
 drift: ``python -m stipple.gpu.programs FILE --target webgl2 --stage fragment`` prints what the
 browser compiles.
 """
