@@ -7,7 +7,8 @@ scene so that re-drawing (the benchmark, an animation) costs only the passes.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from functools import cached_property
+from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
@@ -108,6 +109,12 @@ def noise_scale_for(style: Style, pixels_per_unit: float, dpi: float | None) -> 
     return texels_per_unit / style.noise_res
 
 
+class PostPasses(NamedTuple):
+    msaa: Any       # MultisampleResolve or None
+    silhouette: Any  # SilhouettePass or None
+    ssaa: Any       # SupersampleResolve or None
+
+
 class Renderer:
     """One view of one scene: a scene pass fills the G-buffer, post passes finish the picture.
 
@@ -137,32 +144,30 @@ class Renderer:
         self.line_pixels = (length_to_pixels(style.line_width, dpi, "--line-width")
                             if style.silhouettes else 0.0)
         self.gbuffer = GBuffer(self.ctx, self.render_size, samples=samples)
-        self.msaa_resolve = self.silhouette = self.ssaa_resolve = None
-        self._post_made = False
-        self._stages = None
 
-    def _make_post_passes(self) -> None:
-        """The passes after the scene pass, made once, on the first frame (the subclass has
-        made its scene pass by then): msaa resolve -> silhouettes -> ssaa resolve, each only
-        where the style asks for it."""
+    @cached_property
+    def post(self) -> PostPasses:
+        """The passes after the scene pass, made on first use (the subclass has made its scene
+        pass by then): msaa resolve -> silhouettes -> ssaa resolve, each only where the style
+        asks for it."""
         from .passes.resolve_pass import MultisampleResolve, SupersampleResolve
         from .passes.silhouette_pass import SilhouettePass
 
         style = self.style
         samples = self.gbuffer.samples
-        self._post_made = True
+        msaa = silhouette = ssaa = None
         if samples:
-            self.msaa_resolve = MultisampleResolve(self.ctx, samples, self.render_size,
-                                                   style.transparent, style.silhouettes)
+            msaa = MultisampleResolve(self.ctx, samples, self.render_size, style.transparent,
+                                      style.silhouettes)
         if style.silhouettes:
             # scene passes that put the view depth in the normal's alpha save a fetch per tap
             from_texture = not getattr(self.scene_pass(), "writes_view_depth", False)
-            self.silhouette = SilhouettePass(self.ctx, style, self.render_size,
-                                             self.line_pixels * self.scale,
-                                             depth_from_texture=from_texture)
+            silhouette = SilhouettePass(self.ctx, style, self.render_size,
+                                        self.line_pixels * self.scale,
+                                        depth_from_texture=from_texture)
         if self.scale > 1:
-            self.ssaa_resolve = SupersampleResolve(self.ctx, self.scale, self.camera.size,
-                                                   style.transparent)
+            ssaa = SupersampleResolve(self.ctx, self.scale, self.camera.size, style.transparent)
+        return PostPasses(msaa, silhouette, ssaa)
 
     def scene_pass(self):
         raise NotImplementedError
@@ -193,30 +198,30 @@ class Renderer:
     def passes(self) -> list[tuple[str, Callable[[], None], float]]:
         """The frame as (pass name, run it, megapixels it writes), in order: ``draw`` runs them,
         the benchmark times them one by one."""
-        if not self._post_made:
-            self._make_post_passes()
-        if self._stages is not None:
-            return self._stages
+        return self._stages
+
+    @cached_property
+    def _stages(self) -> list[tuple[str, Callable[[], None], float]]:
+        # made once: the view is fixed for a renderer's life
+        msaa, silhouette, ssaa = self.post
         stages = [("scene", self._scene, _megapixels(None, self.render_size))]
         # Post passes are scissored to the object's box on screen: bare paper needs no work.
-        if self.msaa_resolve is not None:
+        if msaa is not None:
             box = self.screen_box(margin=1)
-            stages.append(("msaa_resolve",
-                           lambda box=box: self.msaa_resolve.render(self.gbuffer, box),
+            stages.append(("msaa_resolve", lambda box=box: msaa.render(self.gbuffer, box),
                            _megapixels(box, self.render_size)))
-        if self.silhouette is not None:
-            gbuffer = self.msaa_resolve.target if self.msaa_resolve is not None else self.gbuffer
-            box = self.screen_box(margin=sum(self.silhouette.reach) + 1)
+        if silhouette is not None:
+            gbuffer = msaa.target if msaa is not None else self.gbuffer
+            box = self.screen_box(margin=sum(silhouette.reach) + 1)
             stages.append(("silhouettes",
-                           lambda box=box: self.silhouette.render(gbuffer, self.framing, box),
+                           lambda box=box: silhouette.render(gbuffer, self.framing, box),
                            _megapixels(box, self.render_size)))
-        if self.ssaa_resolve is not None:
-            line_margin = sum(self.silhouette.reach) if self.silhouette is not None else 0
+        if ssaa is not None:
+            line_margin = sum(silhouette.reach) if silhouette is not None else 0
             box = self.screen_box(margin=line_margin + self.scale, scale=self.scale)
             stages.append(("ssaa_resolve",
-                           lambda box=box: self.ssaa_resolve.render(self.gbuffer.colour, box),
+                           lambda box=box: ssaa.render(self.gbuffer.colour, box),
                            _megapixels(box, self.camera.size)))
-        self._stages = stages  # the view is fixed for a renderer's life
         return stages
 
     def _scene(self) -> None:
@@ -236,12 +241,11 @@ class Renderer:
 
     def output_texture(self):
         """The RGBA8 texture holding the finished picture (paper brightness, coverage)."""
-        if not self._post_made:
-            self._make_post_passes()
-        if self.ssaa_resolve is not None:
-            return self.ssaa_resolve.output
-        if self.msaa_resolve is not None:
-            return self.msaa_resolve.target.colour
+        msaa, _silhouette, ssaa = self.post
+        if ssaa is not None:
+            return ssaa.output
+        if msaa is not None:
+            return msaa.target.colour
         return self.gbuffer.colour
 
     def finish(self) -> None:
@@ -258,7 +262,7 @@ class Renderer:
         return StippleImage(grey, self.dpi)
 
     def release(self) -> None:
-        for post in (self.msaa_resolve, self.silhouette, self.ssaa_resolve):
+        for post in self.__dict__.get("post", ()):  # only if they were made
             if post is not None:
                 post.release()
         self.gbuffer.release()
@@ -272,16 +276,18 @@ class SurfaceRenderer(Renderer):
             mesh = load_mesh(mesh, flat=True)
         super().__init__(style, camera, mesh.centre, mesh.radius, dpi)
         self.mesh = mesh
-        self._bounds = None
         self.surface = SurfacePass(self.ctx, mesh, style, self.framing.model_view)
 
     def scene_pass(self):
         return self.surface
 
+    @cached_property
+    def _mesh_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        # once: a dense mesh takes milliseconds
+        return self.mesh.positions.min(axis=0), self.mesh.positions.max(axis=0)
+
     def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        if self._bounds is None:  # once: a dense mesh takes milliseconds
-            self._bounds = (self.mesh.positions.min(axis=0), self.mesh.positions.max(axis=0))
-        return self._bounds
+        return self._mesh_bounds
 
     def release(self) -> None:
         self.surface.release()
