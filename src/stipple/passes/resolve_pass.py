@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import moderngl
 
+from ..gpu import units
 from ..gpu.programs import program, set_uniforms
 from .fullscreen import FullscreenTriangle
 from .gbuffer import GBuffer
 
-SOURCE_UNIT, NORMAL_UNIT, DEPTH_UNIT = 4, 5, 6
 
 
 class SupersampleResolve:
@@ -41,8 +41,8 @@ class SupersampleResolve:
         ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
         source.filter = (moderngl.LINEAR, moderngl.LINEAR)
         source.repeat_x = source.repeat_y = False
-        source.use(SOURCE_UNIT)
-        set_uniforms(self.program, {"t_colour": SOURCE_UNIT,
+        source.use(units.SOURCE)
+        set_uniforms(self.program, {"t_colour": units.SOURCE,
                                     "u_straight_alpha": self.transparent})
         self.triangle.render()
         ctx.scissor = None
@@ -79,15 +79,15 @@ class MultisampleResolve:
             self.framebuffer.use()
             ctx.scissor = box
         ctx.disable(moderngl.BLEND | moderngl.CULL_FACE)
-        values = {"t_colour_ms": SOURCE_UNIT, "u_straight_alpha": self.transparent}
-        source.colour.use(SOURCE_UNIT)
+        values = {"t_colour_ms": units.SOURCE, "u_straight_alpha": self.transparent}
+        source.colour.use(units.SOURCE)
         if self.geometry:
             # gl_FragDepth is written only while the depth test is on: let every pixel pass
             ctx.enable(moderngl.DEPTH_TEST)
             ctx.depth_func = "1"
-            source.normal.use(NORMAL_UNIT)
-            source.depth.use(DEPTH_UNIT)
-            values.update(t_normal_ms=NORMAL_UNIT, t_depth_ms=DEPTH_UNIT)
+            source.normal.use(units.NORMAL)
+            source.depth.use(units.DEPTH)
+            values.update(t_normal_ms=units.NORMAL, t_depth_ms=units.DEPTH)
         else:
             ctx.disable(moderngl.DEPTH_TEST)
         set_uniforms(self.program, values)

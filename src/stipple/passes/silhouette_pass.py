@@ -16,12 +16,12 @@ import moderngl
 import numpy as np
 
 from ..camera import Framing
+from ..gpu import units
 from ..gpu.programs import program, set_uniforms
 from ..style import Style
 from .fullscreen import FullscreenTriangle
 from .gbuffer import GBuffer
 
-NORMAL_UNIT, DEPTH_UNIT = 5, 6
 
 
 def line_reach(line_pixels: float) -> tuple[int, int]:
@@ -87,9 +87,9 @@ class SilhouettePass:
         ctx.enable(moderngl.BLEND)
         ctx.blend_func = (moderngl.DST_COLOR, moderngl.ZERO,
                           moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
-        source.normal.use(NORMAL_UNIT)
+        source.normal.use(units.NORMAL)
         values = {
-            "t_normal": NORMAL_UNIT,
+            "t_normal": units.NORMAL,
             **view_uniforms(framing.projection),
             "u_target_size": tuple(float(v) for v in self.size),
             "u_reach": self.reach,
@@ -98,8 +98,8 @@ class SilhouettePass:
             "u_line_darkness": self.style.line_darkness,
         }
         if self.depth_from_texture:
-            source.depth.use(DEPTH_UNIT)
-            values["t_depth"] = DEPTH_UNIT
+            source.depth.use(units.DEPTH)
+            values["t_depth"] = units.DEPTH
         set_uniforms(self.program, values)
         self.triangle.render()
         ctx.disable(moderngl.BLEND)

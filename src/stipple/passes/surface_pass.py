@@ -11,52 +11,9 @@ import numpy as np
 from ..camera import Framing
 from ..gpu.programs import column_major, program, set_uniforms
 from ..io.mesh import MeshData
-from ..noise import noise_textures
-from ..style import Style, aa_mode
+from ..style import Style
 from .gbuffer import GBuffer
-
-NOISE_UNIT = 0
-NOISE_CDF_UNIT = 1
-
-
-def style_defines(style: Style) -> dict[str, object]:
-    """Compile-time switches for a style, shared by every pass that shades and stipples."""
-    aa, count = aa_mode(style.aa)
-    return {
-        "GAMMA_LIGHTING": style.lighting == "gamma",
-        "NOISE_LINEAR": style.noise_filter == "linear",
-        "TONE_PLAIN": style.tone == "plain",
-        "TONE_THREE": style.tone == "three-tone",
-        "VERTEX_SHADING": style.shading == "vertex",
-        # anti-aliasing inside stippled_paper (lib/stipple.glsl); ssaa and msaa need no define
-        "AA_TANGENT": aa == "tangent",
-        "AA_SAMPLES": count if aa == "tangent" else None,
-        "AA_ANALYTIC": aa == "analytic",
-    }
-
-
-def lighting_uniforms(style: Style) -> dict[str, object]:
-    light = np.asarray(style.light, dtype=np.float64)
-    norm = np.linalg.norm(light)
-    light = light / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
-    return {"u_light_dir": tuple(light), "u_ambient": style.ambient,
-            "u_diffuse": style.diffuse, "u_gamma": style.gamma}
-
-
-def bind_noise(ctx, prog, style: Style, noise_scale: float) -> None:
-    """Bind the style's noise texture (and the CDF table for linear filtering) to ``prog``."""
-    noise, cdf = noise_textures(ctx, style.noise_res, style.seed,
-                                style.noise_filter == "linear")
-    noise.use(NOISE_UNIT)
-    values = {"t_noise": NOISE_UNIT, "u_noise_scale": noise_scale,
-              # anti-aliasing (lib/stipple.glsl): texels per period, disc radius in periods
-              "u_noise_res": float(style.noise_res),
-              "u_aa_radius": style.aa_radius / style.noise_res}
-    if cdf is not None:
-        cdf.use(NOISE_CDF_UNIT)
-        values.update(t_noise_cdf=NOISE_CDF_UNIT, u_noise_cdf_size=float(cdf.width))
-    set_uniforms(prog, values)
-
+from .shading import bind_noise, lighting_uniforms, style_defines
 
 DEPTH_LAYERS = 32
 

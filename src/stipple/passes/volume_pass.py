@@ -15,14 +15,12 @@ import numpy as np
 
 from ..camera import Framing
 from ..errors import GPUError
+from ..gpu import units
 from ..gpu.programs import column_major, program, set_uniforms
 from ..style import Style
 from .gbuffer import GBuffer
-from .surface_pass import bind_noise, lighting_uniforms, style_defines
+from .shading import bind_noise, lighting_uniforms, style_defines
 
-VOLUME_UNIT = 2
-BRICK_UNIT = 3
-SMOOTHED_UNIT = 4
 MAX_RANGES = 8  # as in raycast.glsl
 BANDS = 16
 
@@ -109,9 +107,9 @@ class VolumePass:
             "u_range_count": min(len(ranges or []), MAX_RANGES),
             "u_ramp": tuple(float(w) for w in ramp),
             "u_opacity": float(opacity),
-            "t_volume": VOLUME_UNIT,
-            "t_bricks": BRICK_UNIT,
-            "t_smoothed": SMOOTHED_UNIT,
+            "t_volume": units.VOLUME,
+            "t_bricks": units.BRICKS,
+            "t_smoothed": units.SMOOTHED,
         }
 
     def render(self, target: GBuffer, framing: Framing, noise_scale: float) -> None:
@@ -137,10 +135,10 @@ class VolumePass:
             **lighting_uniforms(self.style),
         })
         bind_noise(ctx, self.program, self.style, noise_scale)
-        self.volume.use(VOLUME_UNIT)
-        self.bricks.use(BRICK_UNIT)
+        self.volume.use(units.VOLUME)
+        self.bricks.use(units.BRICKS)
         if self.smoothed is not None:
-            self.smoothed.use(SMOOTHED_UNIT)
+            self.smoothed.use(units.SMOOTHED)
         try:
             if self.progress is None:
                 self.vao.render()

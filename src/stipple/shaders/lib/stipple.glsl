@@ -125,7 +125,7 @@ float analytic_paper(vec3 coord, float shade) {
 // What every stippled surface point gets, whatever drew it (mesh or volume ray): paper
 // brightness at object position ``object_pos`` with camera-space ``normal`` and ``shade``.
 // Anti-aliasing modes extend this one function, so every pass gets them (the defines come from
-// ``style_defines`` and the uniforms from ``bind_noise`` in passes/surface_pass.py). Screen-space
+// ``style_defines`` and the uniforms from ``bind_noise`` in passes/shading.py). Screen-space
 // supersampling and MSAA need nothing here: they run this per sample.
 float stippled_paper(vec3 object_pos, vec3 normal, float shade) {
     vec3 coord = noise_coord(object_pos);
