@@ -13,7 +13,8 @@ import sys
 from pathlib import Path
 
 import stipple
-from stipple.volume import prepare_field, stent_ct
+from stipple.samples import stent_ct
+from stipple.volume import prepare_field
 
 HERE = Path(__file__).parent / "images"
 SKULL = Path(__file__).resolve().parents[1] / "src" / "stipple" / "data" / "skull.nrrd"

@@ -541,6 +541,9 @@ def test_volume_shader_compiles_for_desktop_and_webgl2(defines, tmp_path):
     from stipple.gpu.context import get_context
     from stipple.gpu.programs import build_source, program
 
+    from stipple.passes.volume_pass import MAX_RANGES
+
+    defines = dict(defines, MAX_RANGES=MAX_RANGES)  # the loader's define (volume_defines)
     program(get_context(), "volume/raycast.glsl", defines)  # raises GPUError if it fails
     validator = shutil.which("glslangValidator")
     if validator is None:

@@ -12,15 +12,16 @@ be added beside them.
 
 from __future__ import annotations
 
+import os
 import platform
 import statistics
-import sys
 import time
 
 from .camera import Camera, parse_size
 from .errors import StippleError, UsageError
 from .gpu.context import capabilities
 from .io.mesh import MeshData, bunny, mesh_from_arrays
+from .progress import Progress, Task, progress_for
 from .render import Renderer, SurfaceRenderer, resolve
 
 PLAIN = "plain"
@@ -54,18 +55,16 @@ def time_frame(renderer: Renderer) -> float:
 
 
 def time_interleaved(renderers: dict[str, Renderer], repeat: int,
-                     progress: bool = False) -> dict[str, list[float]]:
-    """Frame times of every renderer, ``repeat`` rounds; ``progress``: a dot on stderr a round."""
+                     progress: Task | None = None) -> dict[str, list[float]]:
+    """Frame times of every renderer, ``repeat`` rounds; ``progress`` is told of each round."""
     for renderer in renderers.values():  # warm-up: compile, upload, first-touch the targets
         time_frame(renderer)
     samples: dict[str, list[float]] = {name: [] for name in renderers}
-    for _ in range(repeat):
+    for done in range(repeat):
         for name, renderer in renderers.items():
             samples[name].append(time_frame(renderer))
-        if progress:
-            print(".", end="", file=sys.stderr, flush=True)
-    if progress:
-        print(file=sys.stderr)
+        if progress is not None:
+            progress.update(done + 1, repeat)
     return samples
 
 
@@ -165,8 +164,8 @@ def check_targets(case: str, modes: dict[str, dict]) -> dict[str, dict]:
     return out
 
 
-def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int, progress: bool,
-                  modes: dict[str, dict] | None = None) -> dict:
+def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int,
+                  progress: Task | None = None, modes: dict[str, dict] | None = None) -> dict:
     renderers, skipped = {}, {}
     modes = modes if modes is not None else surface_modes(size)
     try:
@@ -235,10 +234,12 @@ def volume_modes(case: str) -> dict[str, tuple[dict, dict]]:
     return modes
 
 
-def bench_volume(case: str, size: tuple[int, int], repeat: int, progress: bool) -> dict:
+def bench_volume(case: str, size: tuple[int, int], repeat: int,
+                 progress: Task | None = None) -> dict:
     """Frame times of iso and dvr, each against its plain (unstippled) twin. A volume's frames
     take seconds on llvmpipe, so each mode runs max(3, repeat // 3) times, interleaved."""
-    from .volume import VolumeOptions, VolumeRenderer, prepare_field, stent_ct
+    from .samples import stent_ct
+    from .volume import VolumeOptions, VolumeRenderer, prepare_field
 
     volume = stent_ct() if case == "stent" else generated_volume()
     start = time.perf_counter()
@@ -277,7 +278,8 @@ def bench_volume(case: str, size: tuple[int, int], repeat: int, progress: bool) 
             "targets": targets, "stipple_added": "t_stipple / t_plain - 1, per mode"}
 
 
-def run_bench(repeat: int = 15, size: str = "1600x1200", progress: bool = False,
+def run_bench(repeat: int = 15, size: str = "1600x1200",
+              progress: bool | Progress | None = False,
               cases: tuple[str, ...] = CASES) -> dict:
     dims = parse_size(size)
     unknown = [c for c in cases if c not in CASES]
@@ -289,13 +291,21 @@ def run_bench(repeat: int = 15, size: str = "1600x1200", progress: bool = False,
         "renderer": caps.renderer,
         "gl_version": caps.version,
         "python": platform.python_version(),
+        "cores": os.cpu_count(),
         "size": f"{dims[0]}x{dims[1]}",
         "repeat": repeat,
+        "cases_run": list(cases),
         "timing": "wall clock around ctx.finish(), modes interleaved; passes timed alone with "
                   "finish() after each",
         "added_cost": "(t_mode - t_stipple) / t_plain",
-        "cases": [bench_volume(case, dims, repeat, progress) if case in VOLUME_CASES
-                  else bench_surface(meshes[case](), case, dims, repeat, progress)
-                  for case in cases],
+        "cases": [],
     }
+    with progress_for(progress) as shown:
+        for case in cases:
+            with shown.task(f"bench {case}") as task:
+                if case in VOLUME_CASES:
+                    result = bench_volume(case, dims, repeat, task)
+                else:
+                    result = bench_surface(meshes[case](), case, dims, repeat, task)
+            report["cases"].append(result)
     return report

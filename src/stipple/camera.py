@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from .errors import UsageError
-from .style import option, parse_choice, parse_number, parse_option_fields, parse_vector
+from .options import option, parse_choice, parse_number, parse_option_fields, parse_vector
 
 PROJECTIONS = ("perspective", "ortho")
 UP_AXES = ("x", "y", "z")

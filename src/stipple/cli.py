@@ -16,9 +16,10 @@ import click
 
 from . import __version__
 from .camera import camera_fields
-from .errors import StippleError, UsageError
-from .style import option_flag, preset_description, preset_names, style_fields
-from .volume import volume_fields
+from .errors import StippleError, UsageError, VolumeWarning
+from .options import option_flag
+from .style import preset_description, preset_names, style_fields
+from .volume.options import volume_fields
 
 EXIT_CODES_HELP = ("Exit codes: 0 ok, 2 usage error, 3 bad input data, 4 no OpenGL driver, "
                    "5 cannot write the output, 1 internal error.")
@@ -83,8 +84,15 @@ def _dpi(value: str | None) -> float | None:
     return dpi
 
 
+def _quiet_option(func):
+    return click.option("-q", "--quiet", is_flag=True, default=False,
+                        help="no progress display on stderr (shown otherwise on a terminal, "
+                             "for runs of more than a couple of seconds)")(func)
+
+
 def _picture_options(func):
-    """-o, --style and --dpi: the same for every command that draws one picture."""
+    """-o, --style, --dpi and --quiet: the same for every command that draws one picture."""
+    func = _quiet_option(func)
     func = click.option("--dpi", default=None, metavar="DPI",
                         help="print resolution: stored in the file, and turns mm lengths into "
                              "pixels")(func)
@@ -108,14 +116,15 @@ def app():
 @_field_options(style_fields())
 @_field_options(camera_fields())
 def render_command(mesh: Path, output: Path, style_name: str | None, dpi: str | None,
-                   **options: Any):
+                   quiet: bool, **options: Any):
     """Render a mesh file (OBJ, PLY, STL, OFF, glTF/GLB) as a stipple drawing."""
     from .image import check_output_path
     from .render import render
 
     resolution = _dpi(dpi)
     check_output_path(output)
-    image = render(mesh, style_name, dpi=resolution, **_overrides(options))
+    image = render(mesh, style_name, dpi=resolution, progress=False if quiet else None,
+                   **_overrides(options))
     image.save(output, dpi=resolution)
     click.echo(str(output))
 
@@ -147,7 +156,7 @@ def _shape(value: str | None) -> tuple[int, int, int] | None:
 @_field_options(camera_fields(), defaults={"up": "z"})
 def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str | None,
                    shape: str | None, dtype: str | None, endian: str, spacing: str | None,
-                   series: str | None, **options: Any):
+                   series: str | None, quiet: bool, **options: Any):
     """Render a scalar volume (NRRD, NIfTI, a DICOM folder or file, .npy/.npz, raw) as a
     stipple drawing: an iso surface (--mode iso) or direct volume rendering (--mode dvr) over
     the scalar ranges given with --range. Scans are drawn in their LPS frame with --up z by
@@ -155,19 +164,20 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
     import warnings
 
     from .image import check_output_path
-    from .style import parse_vector
-    from .volume import VolumeWarning, render_volume
+    from .options import parse_vector
+    from .progress import Progress
+    from .volume import render_volume
 
     resolution = _dpi(dpi)
     voxel_size = None if spacing is None else parse_vector(spacing, 3, "--spacing")
     check_output_path(output)
-    with warnings.catch_warnings():
+    with Progress(False if quiet else None) as progress, warnings.catch_warnings():
         warnings.simplefilter("always", VolumeWarning)
-        warnings.showwarning = lambda message, *_args, **_kw: click.echo(
-            f"warning: {message}", err=True)
+        warnings.showwarning = lambda message, *_args, **_kw: progress.warn(
+            f"warning: {message}")
         image = render_volume(volume, style_name, dpi=resolution, shape=_shape(shape),
                               dtype=dtype, endian=endian, spacing=voxel_size, series=series,
-                              **_overrides(options))
+                              progress=progress, **_overrides(options))
     image.save(output, dpi=resolution)
     click.echo(str(output))
 
@@ -176,12 +186,13 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
 @click.option("-o", "--output", "folder", type=click.Path(path_type=Path, file_okay=False),
               default=Path("out"), show_default=True, help="folder for the pictures")
 @click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
-def demo_command(folder: Path, size: str):
+@_quiet_option
+def demo_command(folder: Path, size: str, quiet: bool):
     """Render the built-in samples: the bunny in every preset style, and the stent CT as an
     iso surface and by direct volume rendering."""
     from .demo import run_demo
 
-    for path in run_demo(folder, size):
+    for path in run_demo(folder, size, progress=False if quiet else None):
         click.echo(str(path))
 
 
@@ -202,7 +213,8 @@ def styles_command():
               metavar="bunny|dense|stent|volume512|all",
               help="the built-in bunny, a 1.3-million-triangle icosphere, the stent CT "
                    "(iso and dvr), a generated 512^3 16-bit volume, or all of them")
-def bench_command(repeat: int, size: str, output: Path | None, case: str):
+@_quiet_option
+def bench_command(repeat: int, size: str, output: Path | None, case: str, quiet: bool):
     """Time the render modes (JSON with medians, spreads and ratios)."""
     import json
 
@@ -210,7 +222,8 @@ def bench_command(repeat: int, size: str, output: Path | None, case: str):
     from .image import write_atomically
 
     cases = CASES if case == "all" else (case,)
-    report = run_bench(repeat=repeat, size=size, progress=sys.stderr.isatty(), cases=cases)
+    report = run_bench(repeat=repeat, size=size, progress=False if quiet else None,
+                       cases=cases)
     text = json.dumps(report, indent=2)
     if output is not None:
         write_atomically(output, (text + "\n").encode())

@@ -36,3 +36,8 @@ class OutputError(StippleError):
     """The output file cannot be written (missing folder, no permission)."""
 
     exit_code = 5
+
+
+class VolumeWarning(UserWarning):
+    """Something about a volume the user should know, that does not stop the render
+    (downsampling beyond the driver's 3D texture size, ranges that hold no voxel)."""

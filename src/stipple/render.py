@@ -7,6 +7,7 @@ scene so that re-drawing (the benchmark, an animation) costs only the passes.
 
 from __future__ import annotations
 
+import os
 from functools import cached_property
 from typing import Any, Callable, NamedTuple
 
@@ -18,9 +19,11 @@ from .gpu.context import capabilities, get_context, per_sample_shading
 from .gpu.programs import column_major, set_uniforms
 from .image import StippleImage
 from .io.mesh import MeshData, load_mesh
+from .options import length_to_pixels
 from .passes.gbuffer import GBuffer
 from .passes.surface_pass import SurfacePass
-from .style import Style, aa_mode, length_to_pixels, load_style, style_fields
+from .progress import Progress, progress_for
+from .style import Style, aa_mode, load_style, style_fields
 
 
 def resolve(style: Style | str | None = None, camera: Camera | None = None,
@@ -295,17 +298,24 @@ class SurfaceRenderer(Renderer):
 
 
 def render(mesh: Any, style: Style | str | None = None, camera: Camera | None = None, *,
-           dpi: float | None = None, **overrides: Any) -> StippleImage:
+           dpi: float | None = None, progress: bool | Progress | None = None,
+           **overrides: Any) -> StippleImage:
     """Render ``mesh`` (a path, a trimesh.Trimesh, (vertices, faces) or MeshData) as a stipple
     drawing. ``style`` is a preset name, a style file or a Style; keyword overrides set single
     Style or Camera fields, e.g. ``render("bunny.ply", "charcoal", gamma=2.7, size=(800, 600))``.
+    ``progress`` (default: when stderr is a terminal) shows the load and the render on stderr
+    when they take more than a couple of seconds (``stipple.progress``).
     """
     style, camera = resolve(style, camera, **overrides)
     check_dpi(dpi)
-    data = load_mesh(mesh)
-    renderer = SurfaceRenderer(data, style, camera, dpi)
-    try:
-        renderer.draw()
-        return renderer.read()
-    finally:
-        renderer.release()
+    with progress_for(progress) as shown:
+        with shown.task(f"loading {mesh}" if isinstance(mesh, (str, os.PathLike))
+                        else "preparing the mesh"):
+            data = load_mesh(mesh)
+        with shown.task("rendering"):
+            renderer = SurfaceRenderer(data, style, camera, dpi)
+            try:
+                renderer.draw()
+                return renderer.read()
+            finally:
+                renderer.release()

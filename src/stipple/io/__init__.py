@@ -1,4 +1,5 @@
-"""Readers, one module per format family, behind ``load_mesh`` and ``load_volume``."""
+"""Readers, one module per format family, behind ``load_mesh`` and ``load_volume``, which
+dispatch on one registry of readers (``stipple.io.formats``)."""
 
 from .mesh import MESH_SUFFIXES, MeshData, load_mesh, mesh_from_arrays
 

@@ -17,7 +17,7 @@ import pydicom
 from pydicom.errors import InvalidDicomError
 
 from stipple.errors import InputError, UsageError
-from stipple.io.volume import Volume, one_line
+from stipple.io.base import ReadOptions, Volume, one_line
 
 # Slices closer than this along the normal (mm) are taken to be at the same place: a series
 # that holds several stacks (echoes, phases, repeats) rather than one volume.
@@ -52,7 +52,8 @@ def list_series(folder: Path) -> list[dict[str, Any]]:
     ]
 
 
-def read_series_folder(folder: Path, series: str | None) -> Volume:
+def read_series_folder(folder: Path, options: ReadOptions = ReadOptions()) -> Volume:
+    series = options.series
     groups = _scan_folder(folder)
     if not groups:
         raise InputError(f"{folder}: no DICOM image slices in this folder")
@@ -70,8 +71,9 @@ def read_series_folder(folder: Path, series: str | None) -> Volume:
     return _assemble(slices, str(folder))
 
 
-def read_series_of_file(path: Path, series: str | None) -> Volume:
+def read_series_of_file(path: Path, options: ReadOptions = ReadOptions()) -> Volume:
     """The whole series a single slice belongs to, gathered from the slice's folder."""
+    series = options.series
     header = _read_header(path)
     if header is None:
         raise InputError(f"{path}: not a DICOM file (no 'DICM' marker after the preamble)")

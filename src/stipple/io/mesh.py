@@ -15,8 +15,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from . import formats
+from .base import ReadOptions
 
-MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".gltf", ".glb")
+MESH_SUFFIXES = formats.extensions("mesh")
 
 
 @dataclass(frozen=True)
@@ -84,11 +86,17 @@ def _read(path: Path):
         raise InputError(f"file not found: {path}")
     if path.is_dir():
         raise InputError(f"{path} is a folder, not a mesh file")
-    suffix = path.suffix.lower()
-    if suffix not in MESH_SUFFIXES:
-        raise InputError(f"unknown mesh format {suffix or '(no suffix)'!r} for {path} "
-                         f"(known: {' '.join(s[1:] for s in MESH_SUFFIXES)})")
+    reader = formats.by_extension(path, "mesh")
+    if reader is None:
+        raise InputError(f"unknown mesh format {path.suffix.lower() or '(no suffix)'!r} for "
+                         f"{path} (known: {' '.join(s[1:] for s in MESH_SUFFIXES)})")
+    return reader.load()(path, ReadOptions())
+
+
+def read_mesh_file(path: Path, options: ReadOptions = ReadOptions()):
+    """A mesh file through trimesh, as one ``trimesh.Trimesh`` (scenes flattened)."""
     trimesh = _trimesh()
+    suffix = path.suffix.lower()
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

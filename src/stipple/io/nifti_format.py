@@ -8,13 +8,13 @@ import nibabel
 import numpy as np
 
 from stipple.errors import InputError
-from stipple.io.volume import Volume, one_line
+from stipple.io.base import ReadOptions, Volume, one_line
 
 # NIfTI world coordinates are RAS; flipping the first two axes gives DICOM's LPS.
 _RAS_TO_LPS = np.diag([-1.0, -1.0, 1.0, 1.0])
 
 
-def read_nifti(path: Path) -> Volume:
+def read_nifti(path: Path, options: ReadOptions = ReadOptions()) -> Volume:
     source = str(path)
     try:
         image = nibabel.load(source)

@@ -8,7 +8,7 @@ import nrrd
 import numpy as np
 
 from stipple.errors import InputError
-from stipple.io.volume import Volume, one_line
+from stipple.io.base import ReadOptions, Volume, one_line
 
 # Sign flips taking each anatomical NRRD space to LPS: RAS differs from LPS in the first two
 # axes, LAS in the second only. The non-anatomical spaces have no patient frame to convert
@@ -26,7 +26,7 @@ _TO_LPS_SIGNS = {
 }
 
 
-def read_nrrd(path: Path) -> Volume:
+def read_nrrd(path: Path, options: ReadOptions = ReadOptions()) -> Volume:
     source = str(path)
     try:
         # index_order='C' hands back [z, y, x]; the header keeps the file's axis order (x first).

@@ -12,13 +12,13 @@ import numpy as np
 from numpy.lib.npyio import NpzFile
 
 from stipple.errors import InputError
-from stipple.io.volume import Volume, one_line
+from stipple.io.base import ReadOptions, Volume, one_line
 
 # In an archive of several arrays, the volume is the one saved under one of these names.
 _VOLUME_NAMES = ("volume", "data")
 
 
-def read_numpy(path: Path) -> Volume:
+def read_numpy(path: Path, options: ReadOptions = ReadOptions()) -> Volume:
     source = str(path)
     try:
         # Pickles can run arbitrary code on load, so object arrays are refused outright.

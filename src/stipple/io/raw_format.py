@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from stipple.errors import InputError, UsageError
-from stipple.io.volume import Volume, one_line
+from stipple.io.base import ReadOptions, Volume, one_line
 
 RAW_DTYPES = ("uint8", "int8", "uint16", "int16", "uint32", "int32", "float32", "float64")
 
@@ -20,13 +20,9 @@ RAW_DTYPES = ("uint8", "int8", "uint16", "int16", "uint32", "int32", "float32", 
 DEFAULT_RAW_DTYPE = "uint8"
 
 
-def read_raw(
-    path: Path,
-    shape: Any,
-    dtype: str | np.dtype[Any] | None,
-    endian: str,
-) -> Volume:
+def read_raw(path: Path, options: ReadOptions) -> Volume:
     source = str(path)
+    shape, dtype, endian = options.shape, options.dtype, options.endian
     if shape is None:
         raise UsageError(
             f"{source}: raw voxel data has no header; give its grid size with --shape X,Y,Z"

@@ -10,63 +10,14 @@ once, in one place, so every format fails the same way on the same bad data.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from stipple.errors import InputError, UsageError
-
-# Extensions, in the order they are listed to the user. ``.nii.gz`` must be tested before
-# ``.gz``-less suffixes, which is why lookups go through ``_format_of`` rather than Path.suffix.
-NRRD_EXTENSIONS = (".nrrd", ".nhdr")
-NIFTI_EXTENSIONS = (".nii", ".nii.gz")
-DICOM_EXTENSIONS = (".dcm", ".dicom")
-NUMPY_EXTENSIONS = (".npy", ".npz")
-RAW_EXTENSIONS = (".raw", ".bin")
-KNOWN_EXTENSIONS = (
-    NRRD_EXTENSIONS + NIFTI_EXTENSIONS + DICOM_EXTENSIONS + NUMPY_EXTENSIONS + RAW_EXTENSIONS
-)
-
-# Formats whose own header says how big the grid is; --shape/--dtype would contradict it.
-_SELF_DESCRIBING = ("nrrd", "nifti", "dicom", "dicom-folder", "numpy")
-
-
-@dataclass
-class Volume:
-    """A 3D scalar grid placed in patient space.
-
-    ``data`` is indexed ``[z, y, x]`` and C-contiguous, in native byte order, with the file's own
-    dtype (after DICOM rescaling: float32 or an integer type wide enough for the rescaled range).
-    ``spacing`` is the voxel size along (x, y, z) in mm. ``direction[:, i]`` is the unit LPS
-    vector of index axis i (0 = x, the fastest axis), so a voxel's position is
-    ``origin + direction @ (spacing * (x, y, z))``; see :attr:`index_to_lps`.
-    """
-
-    data: np.ndarray
-    spacing: tuple[float, float, float]
-    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    direction: np.ndarray = field(default_factory=lambda: np.eye(3))
-    source: str = ""
-
-    @property
-    def shape_xyz(self) -> tuple[int, int, int]:
-        nz, ny, nx = self.data.shape
-        return (nx, ny, nz)
-
-    def physical_extent(self) -> np.ndarray:
-        """Size of the grid along its own x, y, z axes in mm (voxel count times voxel size)."""
-        return np.asarray(self.shape_xyz, dtype=np.float64) * np.asarray(self.spacing)
-
-    @property
-    def index_to_lps(self) -> np.ndarray:
-        """4x4 matrix taking homogeneous voxel indices (x, y, z, 1) to LPS millimetres."""
-        matrix = np.eye(4)
-        matrix[:3, :3] = np.asarray(self.direction, dtype=np.float64) * np.asarray(self.spacing)
-        matrix[:3, 3] = self.origin
-        return matrix
+from stipple.io import formats
+from stipple.io.base import ReadOptions, Volume, one_line  # noqa: F401  (Volume: public here)
 
 
 def load_volume(
@@ -95,16 +46,17 @@ def load_volume(
     if not location.exists():
         raise InputError(f"{source}: no such file or folder")
 
-    kind = _format_of(location, raw_shape_given=shape is not None)
-    if kind in _SELF_DESCRIBING and (shape is not None or dtype is not None):
+    reader = _reader_of(location, raw_shape_given=shape is not None)
+    if reader.own_grid and (shape is not None or dtype is not None):
         raise UsageError(
-            f"{source}: --shape and --dtype are for headerless raw files; this {kind.upper()} "
+            f"{source}: --shape and --dtype are for headerless raw files; this {reader.name} "
             "file records its own grid"
         )
-    if series is not None and not kind.startswith("dicom"):
+    if series is not None and "DICOM" not in reader.name:
         raise UsageError(f"{source}: --series only applies to DICOM folders and files")
 
-    volume = _read(kind, location, shape=shape, dtype=dtype, endian=endian, series=series)
+    options = ReadOptions(shape=shape, dtype=dtype, endian=endian, series=series)
+    volume = reader.load()(location, options)
     if spacing_option is not None:
         volume.spacing = spacing_option
     return finished_volume(volume)
@@ -126,101 +78,25 @@ def list_dicom_series(folder: str | os.PathLike[str]) -> list[dict[str, Any]]:
     location = Path(folder)
     if not location.is_dir():
         raise InputError(f"{location}: not a folder (DICOM series are read from a folder)")
-    dicom_format = _format_module("dicom")
-    return dicom_format.list_series(location)
+    return formats.folder_reader("volume").module().list_series(location)
 
 
 # --- dispatch ------------------------------------------------------------------------------
 
 
-def _format_of(location: Path, *, raw_shape_given: bool) -> str:
+def _reader_of(location: Path, *, raw_shape_given: bool) -> formats.Reader:
     if location.is_dir():
-        return "dicom-folder"
-    name = location.name.lower()
-    for kind, extensions in (
-        ("nrrd", NRRD_EXTENSIONS),
-        ("nifti", NIFTI_EXTENSIONS),
-        ("dicom", DICOM_EXTENSIONS),
-        ("numpy", NUMPY_EXTENSIONS),
-        ("raw", RAW_EXTENSIONS),
-    ):
-        if name.endswith(extensions):
-            return kind
-    # Scanners often write DICOM slices with no extension at all (IM0001, 1.2.840...), and a
-    # NRRD can be renamed; both announce themselves in their first bytes, so look before
-    # giving up.
-    sniffed = _sniff_magic(location)
-    if sniffed is not None:
-        return sniffed
+        return formats.folder_reader("volume")
+    reader = formats.by_extension(location, "volume") or formats.by_magic(location, "volume")
+    if reader is not None:
+        return reader
     if raw_shape_given:
-        return "raw"
-    known = " ".join(KNOWN_EXTENSIONS)
+        return formats.headerless_reader("volume")
+    known = " ".join(formats.extensions("volume"))
     raise InputError(
         f"{location}: unknown volume format {location.suffix or '(no extension)'!r} "
         f"(known: {known}, a DICOM folder, or headerless raw data with --shape X,Y,Z)"
     )
-
-
-def _sniff_magic(location: Path) -> str | None:
-    try:
-        with open(location, "rb") as stream:
-            head = stream.read(132)
-    except OSError as exc:
-        raise InputError(f"{location}: cannot read: {one_line(exc)}") from exc
-    if head[128:132] == b"DICM":
-        return "dicom"
-    if head.startswith(b"NRRD000"):
-        return "nrrd"
-    return None
-
-
-def _read(
-    kind: str,
-    location: Path,
-    *,
-    shape: tuple[int, int, int] | None,
-    dtype: str | np.dtype[Any] | None,
-    endian: str,
-    series: str | None,
-) -> Volume:
-    readers: dict[str, Callable[[], Volume]] = {
-        "nrrd": lambda: _format_module("nrrd").read_nrrd(location),
-        "nifti": lambda: _format_module("nifti").read_nifti(location),
-        "dicom-folder": lambda: _format_module("dicom").read_series_folder(location, series),
-        "dicom": lambda: _format_module("dicom").read_series_of_file(location, series),
-        "numpy": lambda: _format_module("numpy").read_numpy(location),
-        "raw": lambda: _format_module("raw").read_raw(location, shape, dtype, endian),
-    }
-    return readers[kind]()
-
-
-# The package each format needs, so a missing one is reported by its pip name.
-_FORMAT_PACKAGES = {"nrrd": "pynrrd", "nifti": "nibabel", "dicom": "pydicom"}
-
-
-def _format_module(kind: str) -> Any:
-    """Import a format module on first use.
-
-    Imported lazily so that rendering a mesh never pays for importing pydicom and nibabel, and
-    so that a missing optional reader library only matters to the files that need it.
-    """
-    try:
-        if kind == "nrrd":
-            from stipple.io import nrrd_format as module
-        elif kind == "nifti":
-            from stipple.io import nifti_format as module
-        elif kind == "dicom":
-            from stipple.io import dicom_format as module
-        elif kind == "numpy":
-            from stipple.io import numpy_format as module
-        else:
-            from stipple.io import raw_format as module
-    except ImportError as exc:
-        package = _FORMAT_PACKAGES.get(kind, exc.name or "a library")
-        raise InputError(
-            f"reading {kind.upper()} volumes needs the {package!r} package (pip install {package})"
-        ) from exc
-    return module
 
 
 # --- checks shared by every format ---------------------------------------------------------
@@ -293,12 +169,6 @@ def checked_spacing_option(spacing: Any, source: str) -> tuple[float, float, flo
     if len(values) != 3 or not all(np.isfinite(v) and v > 0 for v in values):
         raise UsageError(problem)
     return values  # type: ignore[return-value]
-
-
-def one_line(exc: BaseException) -> str:
-    """A library exception as one line of text, for wrapping into a user-facing error."""
-    text = " ".join(str(exc).split())
-    return text or type(exc).__name__
 
 
 def _shape_text(shape: tuple[int, ...]) -> str:

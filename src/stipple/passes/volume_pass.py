@@ -21,7 +21,7 @@ from ..style import Style
 from .gbuffer import GBuffer
 from .shading import bind_noise, lighting_uniforms, style_defines
 
-MAX_RANGES = 8  # as in raycast.glsl
+MAX_RANGES = 8  # scalar ranges a volume may have: the length of raycast.glsl's u_ranges
 BANDS = 16
 
 # The 12 triangles of the unit cube, outward-facing counter-clockwise.
@@ -34,6 +34,16 @@ _CUBE_TRIANGLES = np.array([
     [0, 4, 2], [2, 4, 6],  # x = 0
     [1, 3, 5], [3, 7, 5],  # x = 1
 ], "u4")
+
+
+def volume_defines(style: Style, *, mode: str, ramp: bool = False, composite: bool = False,
+                   smooth_normals: bool = False) -> dict[str, object]:
+    """The compile-time switches of raycast.glsl: the style's, the mode's, and MAX_RANGES."""
+    defines = dict(style_defines(style))
+    defines.update(ISO_MODE=mode == "iso", DVR_MODE=mode == "dvr",
+                   DVR_RAMP=mode == "dvr" and ramp, COMPOSITE=mode == "dvr" and composite,
+                   SMOOTH_NORMALS=smooth_normals, MAX_RANGES=MAX_RANGES)
+    return defines
 
 
 class VolumePass:
@@ -53,12 +63,9 @@ class VolumePass:
 
         self.ctx, self.field, self.style = ctx, field, style
         self.progress: Callable[[int, int], None] | None = None
-        defines = dict(style_defines(style))
-        defines.update(ISO_MODE=mode == "iso", DVR_MODE=mode == "dvr",
-                       DVR_RAMP=mode == "dvr" and ranges is None,
-                       COMPOSITE=mode == "dvr" and composite,
-                       SMOOTH_NORMALS=smoothed is not None)
-        self.program = program(ctx, self.shader, defines)
+        self.program = program(ctx, self.shader, volume_defines(
+            style, mode=mode, ramp=ranges is None, composite=composite,
+            smooth_normals=smoothed is not None))
         nx, ny, nz = field.dims
         try:
             self.volume = ctx.texture3d((nx, ny, nz), 1, field.texels, dtype="nu2")

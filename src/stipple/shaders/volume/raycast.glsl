@@ -21,7 +21,11 @@
 #include "lib/lighting.glsl"
 #include "lib/stipple.glsl"
 
-#define MAX_RANGES 8
+// MAX_RANGES, the length of u_ranges, is defined by the loader from the one constant in
+// stipple/passes/volume_pass.py (python -m stipple.gpu.programs ... -D MAX_RANGES=8).
+#ifndef MAX_RANGES
+#error "MAX_RANGES must be defined by the shader loader"
+#endif
 
 uniform mat4 u_mvp;              // object -> clip
 uniform mat4 u_model_view;       // object -> camera

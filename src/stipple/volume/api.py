@@ -1,0 +1,68 @@
+"""The Python API for volumes: ``render_volume(array_or_path, ...)``, and ``as_volume``, which
+turns a path, an array or a ``Volume`` into a checked ``Volume``."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from ..camera import Camera
+from ..errors import UsageError
+from ..image import StippleImage
+from ..progress import Progress, progress_for
+from ..render import check_dpi, resolve
+from ..style import Style
+from .field import ScalarField, as_volume, prepare_field
+from .options import VolumeOptions, split_overrides
+from .renderer import VolumeRenderer
+
+
+def render_volume(source: Any, style: Style | str | None = None, camera: Camera | None = None,
+                  *, dpi: float | None = None, options: VolumeOptions | None = None,
+                  shape=None, dtype=None, endian: str = "little", spacing=None,
+                  series: str | None = None, progress: bool | Progress | None = None,
+                  **overrides: Any) -> StippleImage:
+    """Render a scalar volume as a stipple drawing.
+
+    ``source`` is a volume file (NRRD, NIfTI, DICOM file or folder, .npy/.npz, raw with
+    ``shape``/``dtype``/``endian``), a [z, y, x] array, a ``Volume``, or a ``ScalarField``
+    from ``prepare_field`` (to draw several views without preparing it again). Keyword
+    overrides set single VolumeOptions, Style or Camera fields::
+
+        render_volume("ct.nrrd", mode="dvr", ranges=["300:3000=0.8"], view=(30, 10))
+
+    Volumes are placed in their LPS patient frame, and the camera's up axis defaults to z
+    (superior), so the default view looks at a scan from the front. ``progress`` (default: when
+    stderr is a terminal; or a ``stipple.progress.Progress`` to report to) shows how far the
+    load and the render are, for runs that take more than a couple of seconds.
+    """
+    volume_changes, rest = split_overrides(overrides)
+    options = (options or VolumeOptions()).replace(**volume_changes)
+    if camera is None:
+        camera = Camera(up="z")
+    style, camera = resolve(style, camera, **rest)
+    check_dpi(dpi)
+    with progress_for(progress) as shown:
+        if isinstance(source, ScalarField):
+            if any(v is not None for v in (shape, dtype, spacing, series)):
+                raise UsageError("shape, dtype, spacing and series describe a volume to load; "
+                                 "a prepared ScalarField has them already")
+            field = source
+        else:
+            with shown.task(f"loading {_name(source)}"):
+                volume = as_volume(source, shape=shape, dtype=dtype, endian=endian,
+                                   spacing=spacing, series=series)
+            with shown.task("preparing the volume"):
+                field = prepare_field(volume)
+        renderer = VolumeRenderer(None, style, camera, options, dpi, field=field)
+        try:
+            with shown.task("rendering", total=1) as task:
+                renderer.volume_pass.progress = task if shown.enabled else None
+                renderer.draw()
+                return renderer.read()
+        finally:
+            renderer.release()
+
+
+def _name(source: Any) -> str:
+    return str(source) if isinstance(source, (str, os.PathLike)) else "the volume"

@@ -1,0 +1,57 @@
+"""``VolumeRenderer``: a scalar volume drawn by the volume pass into the shared G-buffer, so the
+post passes (silhouettes, anti-aliasing) apply to volumes as to meshes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..camera import Camera, box_corners
+from ..passes.volume_pass import VolumePass
+from ..render import Renderer
+from ..style import Style
+from .field import ScalarField, as_volume, prepare_field
+from .mapping import drawn_extent, occupancy, resolve_mapping
+from .options import VolumeOptions
+
+
+class VolumeRenderer(Renderer):
+    """A scalar volume drawn by the volume pass; GPU objects made once, so re-drawing costs only
+    the passes (the benchmark, an animation)."""
+
+    def __init__(self, volume: Any, style: Style, camera: Camera,
+                 options: VolumeOptions | None = None, dpi: float | None = None, *,
+                 field: ScalarField | None = None, skip_empty: bool = True):
+        """``field`` reuses a prepared ScalarField (several views or modes of one volume);
+        ``skip_empty=False`` samples every brick (to measure what empty-space skipping saves:
+        the picture is the same)."""
+        self.options = options = options if options is not None else VolumeOptions()
+        self.field = field if field is not None else prepare_field(as_volume(volume))
+        self.mapping = resolve_mapping(options, self.field)
+        sampled = occupancy(self.field, self.mapping)
+        if not skip_empty:
+            sampled = np.ones_like(sampled)
+        self.box, points = drawn_extent(self.field, self.mapping)
+        centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
+        radius = max(float(np.linalg.norm(points - centre, axis=1).max()), 1e-6)
+        super().__init__(style, camera, centre, radius, dpi)
+        self.volume_pass = VolumePass(
+            self.ctx, self.field, style, occupancy=np.where(sampled, 255, 0).astype(np.uint8),
+            box=self.box, mode=options.mode, composite=options.composite,
+            smoothed=self.field.smoothed(options.smooth) if options.smooth > 0 else None,
+            ranges=self.mapping.texel_ranges(self.field),
+            ramp=self.mapping.texel_ramp(self.field), opacity=options.opacity,
+            step=options.step)
+
+    def scene_pass(self):
+        return self.volume_pass
+
+    def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The object-space box around the proxy box: post passes are scissored to it."""
+        points = (self.field.tex_to_object @ box_corners(*self.box).T).T[:, :3]
+        return points.min(axis=0), points.max(axis=0)
+
+    def release(self) -> None:
+        self.volume_pass.release()
+        super().release()
