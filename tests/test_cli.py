@@ -183,3 +183,157 @@ def test_demo_writes_every_style(capsys, tmp_path):
     for path in written:
         image = np.asarray(Image.open(path))
         assert image.shape[:2] == (120, 160) and (image < 128).any()
+
+
+# -- small things users hit ------------------------------------------------------------------
+
+def test_a_gamma_alone_selects_the_gamma_model_in_the_dataclass_itself(box_obj):
+    import stipple
+    from stipple.style import Style
+
+    assert Style(gamma=2.7).lighting == "gamma" and Style(gamma=2.7).gamma == 2.7
+    assert Style().lighting == "linear" and Style().gamma == 1.0
+    assert Style(gamma=2.7, lighting="linear").lighting == "linear"  # an explicit model stays
+    assert Style(lighting="gamma").gamma == 1.0
+    assert Style().replace(gamma=2.0).lighting == "gamma"
+    assert Style(lighting="gamma", gamma=2.0).replace(ambient=0.2).lighting == "gamma"
+    # the dataclass, a keyword override and the flag draw the same picture, and not the linear one
+    by_style = np.asarray(stipple.render(box_obj, Style(gamma=2.7), size=(96, 96)))
+    by_keyword = np.asarray(stipple.render(box_obj, gamma=2.7, size=(96, 96)))
+    linear = np.asarray(stipple.render(box_obj, Style(), size=(96, 96)))
+    assert np.array_equal(by_style, by_keyword) and not np.array_equal(by_style, linear)
+
+
+def _help_line(text: str, flag: str) -> str:
+    """The help of one flag, its wrapped lines joined."""
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.strip().startswith(flag + " "))
+    block = [lines[start]]
+    for line in lines[start + 1:]:
+        if line.strip().startswith("-") or not line.startswith("    "):
+            break
+        block.append(line)
+    return " ".join(" ".join(block).split())
+
+
+def test_help_under_a_preset_shows_that_presets_values(capsys):
+    code, plain, _ = run_cli(capsys, "render", "--help")
+    assert code == 0
+    assert _help_line(plain, "--gamma").endswith("[default: 1]")
+    assert _help_line(plain, "--lighting").endswith("[default: linear]")
+    assert _help_line(plain, "--silhouettes").endswith("[default: off]")
+    code, charcoal, _ = run_cli(capsys, "render", "--style", "charcoal", "--help")
+    assert code == 0
+    assert _help_line(charcoal, "--gamma").endswith("[default: 2]")
+    assert _help_line(charcoal, "--lighting").endswith("[default: gamma]")
+    assert _help_line(charcoal, "--aa").endswith("[default: tangent:8]")
+    assert _help_line(charcoal, "--silhouettes").endswith("[default: on]")
+    code, pen, _ = run_cli(capsys, "volume", "--style=pen-ink", "--help")
+    assert code == 0 and _help_line(pen, "--gamma").endswith("[default: 2.7]")
+    assert _help_line(pen, "--up").endswith("[default: z]")  # volumes stand z-up
+    # a bad style is reported when the command runs; its --help still works
+    code, unknown, _ = run_cli(capsys, "render", "--style", "watercolour", "--help")
+    assert code == 0 and _help_line(unknown, "--gamma").endswith("[default: 1]")
+
+
+def test_volume_help_is_grouped_with_examples(capsys):
+    code, out, _ = run_cli(capsys, "volume", "--help")
+    assert code == 0
+    titles = [line.rstrip(":") for line in out.splitlines()
+              if line and not line.startswith(" ") and line.endswith(":")]
+    assert [t.split(":")[0] for t in titles] == ["Input", "Range", "Camera", "Look", "Output"]
+    sections = out.split("\nRange")[0], out.split("\nRange")[1].split("\nCamera")[0]
+    assert "--shape" in sections[0] and "--series" in sections[0]
+    assert "--range" in sections[1] and "--mode" in sections[1] and "--gamma" not in sections[1]
+    assert "Examples:" in out and "stipple volume ct.nii.gz -o ct.png --mode dvr" in out
+
+
+def test_demo_help_names_the_skull(capsys):
+    code, out, _ = run_cli(capsys, "demo", "--help")
+    assert code == 0 and "skull" in out and "stent" in out and "bunny" in out
+
+
+def test_a_folder_given_as_a_mesh_is_bad_input(capsys, tmp_path):
+    folder = tmp_path / "meshes"
+    folder.mkdir()
+    code, _, err = run_cli(capsys, "render", folder, "-o", tmp_path / "a.png")
+    assert code == 3 and err.startswith("error: ") and "folder" in err
+    assert len(err.strip().splitlines()) == 1 and not (tmp_path / "a.png").exists()
+
+
+def test_load_mesh_takes_any_path_like(box_obj):
+    from stipple.io.mesh import load_mesh
+
+    class Located:  # an os.PathLike that is not a pathlib.Path
+        def __fspath__(self):
+            return str(box_obj)
+
+    assert load_mesh(Located()).triangle_count == load_mesh(str(box_obj)).triangle_count == 12
+
+
+def test_the_image_never_hands_out_its_own_buffer_writable(box_obj):
+    import stipple
+
+    image = stipple.render(box_obj, size=(64, 48))
+    before = np.array(image)  # copy=True: a writable copy
+    view = np.asarray(image)
+    assert not view.flags.writeable
+    with pytest.raises(ValueError):
+        view[0, 0] = 7
+    mine = np.array(image)
+    assert mine.flags.writeable and not np.shares_memory(mine, view)
+    mine[:] = 7
+    assert np.array_equal(np.asarray(image), before)  # the image is as drawn
+    as_float = np.asarray(image, dtype=np.float32)
+    assert as_float.dtype == np.float32 and np.array_equal(as_float, before)
+    with pytest.raises(ValueError, match="copy"):
+        image.__array__(np.float32, copy=False)
+    assert np.shares_memory(image.__array__(copy=False), view)
+
+
+def test_bench_case_is_a_choice(capsys):
+    code, _, err = run_cli(capsys, "bench", "--case", "teapot")
+    assert code == 2 and "teapot" in err and "bunny" in err
+    assert len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("case", ["bunny", "stent"])
+def test_bench_reports_medians_and_ratios_that_agree(capsys, tmp_path, case):
+    import json
+
+    out = tmp_path / "bench.json"
+    code, stdout, _ = run_cli(capsys, "bench", "--case", case, "--size", "64x48", "--repeat",
+                              "3", "-o", out, "--quiet")
+    assert code == 0
+    report = json.loads(out.read_text())
+    assert json.loads(stdout) == report
+    assert report["size"] == "64x48" and report["repeat"] == 3 and report["cores"] >= 1
+    assert report["renderer"] and report["cases_run"] == [case]
+    (result,) = report["cases"]
+    modes = result["modes"]
+    if case == "bunny":
+        assert result["mesh"] == "bunny" and result["triangles"] > 1000
+        assert {"plain", "stipple", "silhouettes", "ssaa:2", "tangent:8", "analytic"} <= set(modes)
+        base, reference = modes["plain"]["median_ms"], modes["stipple"]["median_ms"]
+    else:
+        assert set(modes) >= {"iso", "iso-plain", "dvr", "dvr-plain", "iso-no-skipping"}
+    for name, entry in modes.items():
+        assert entry["n"] == (3 if case == "bunny" else result["repeat"])
+        assert 0 < entry["min_ms"] <= entry["median_ms"] <= entry["max_ms"]
+        if case == "bunny":
+            # ratios and added costs are those of the medians reported beside them
+            assert entry["ratio_to_plain"] == pytest.approx(entry["median_ms"] / base,
+                                                            abs=2e-3)
+            if "added_cost" in entry:
+                assert entry["added_cost"] == pytest.approx(
+                    (entry["median_ms"] - reference) / base, abs=2e-3)
+            for stage in entry["passes"].values():
+                assert stage["median_ms"] > 0 and stage["megapixels"] > 0
+        else:
+            plain = modes[name.split("-")[0] + "-plain"]["median_ms"]
+            assert entry["ratio_to_plain"] == pytest.approx(entry["median_ms"] / plain,
+                                                            abs=2e-3)
+    if case == "bunny":
+        assert result["readback"]["median_ms"] > 0 and result["png_encode"]["median_ms"] > 0
+        target = result["targets"]["silhouettes"]
+        assert target["met"] == (target["added_cost"] <= target["target"])

@@ -15,6 +15,7 @@ from typing import Any
 import click
 
 from . import __version__
+from .bench import CASES
 from .camera import camera_fields
 from .errors import StippleError, UsageError, VolumeWarning
 from .options import option_flag
@@ -29,37 +30,109 @@ def _shown_default(default: Any) -> str:
     """A field's default as --help shows it: vectors as -1,1,1, sizes as 1600x1200."""
     if default is None:
         return ""
+    if isinstance(default, bool):
+        return "on" if default else "off"
     if isinstance(default, tuple):
         if all(isinstance(v, float) for v in default):
             return ",".join(f"{v:g}" for v in default)
         return "x".join(str(v) for v in default)
+    if isinstance(default, float):
+        return f"{default:g}"
     return str(default)
 
 
-def _field_options(fields: dict, skip: tuple[str, ...] = (), defaults: dict | None = None):
+def _peek_style(args: list[str]) -> str | None:
+    """The --style a command line names, read before click parses it: --help is eager and is
+    handled before --style, yet its defaults should be the style's."""
+    for i, arg in enumerate(args):
+        if arg == "--style" and i + 1 < len(args):
+            return args[i + 1]
+        if arg.startswith("--style="):
+            return arg.split("=", 1)[1]
+    return None
+
+
+class FieldOption(click.Option):
+    """A flag made from an option field; its --help default is the value of the style the
+    command line names (``--style charcoal --help`` shows charcoal's values)."""
+
+    def __init__(self, *args, field_help: str, field_name: str, default_of, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.field_help, self.field_name, self.default_of = field_help, field_name, default_of
+
+    def get_help_record(self, ctx):
+        shown = _shown_default(self.default_of(ctx, self.field_name))
+        self.help = self.field_help + (f" [default: {shown}]" if shown else "")
+        return super().get_help_record(ctx)
+
+
+def _style_default(ctx, name: str) -> Any:
+    from .style import load_style
+
+    try:
+        style = load_style(ctx.meta.get("stipple.style"))
+    except StippleError:  # a bad --style is reported when the command runs, not in --help
+        style = load_style(None)
+    return getattr(style, name)
+
+
+class GroupedCommand(click.Command):
+    """A command whose --help lists its flags in groups (``groups``: title and flag names,
+    in order; the rest under "Other options") and whose --help defaults follow --style."""
+
+    def __init__(self, *args, groups: tuple[tuple[str, tuple[str, ...]], ...] = (), **kwargs):
+        super().__init__(*args, **kwargs)
+        self.groups = groups
+
+    def parse_args(self, ctx, args):
+        ctx.meta["stipple.style"] = _peek_style(args)
+        return super().parse_args(ctx, args)
+
+    def format_options(self, ctx, formatter):
+        help_option = self.get_help_option(ctx)
+        records = {("help" if p is help_option else p.name): p.get_help_record(ctx)
+                   for p in self.get_params(ctx) if isinstance(p, click.Option)}
+        placed: set[str] = set()
+        for title, names in self.groups:
+            rows = [records[n] for n in names if records.get(n)]
+            placed.update(names)
+            if rows:
+                with formatter.section(title):
+                    formatter.write_dl(rows)
+        rest = [r for n, r in records.items() if r and n not in placed]
+        if rest:
+            with formatter.section("Other options" if self.groups else "Options"):
+                formatter.write_dl(rest)
+
+
+def _field_options(fields: dict, skip: tuple[str, ...] = (), defaults: dict | None = None,
+                   style_defaults: bool = False):
     """click options generated from dataclass fields, so flags and Style never drift apart.
 
     Every option defaults to None, meaning "as the style or preset says"; ``defaults`` names
-    the defaults a command shows where they differ from the field's (volumes: --up z)."""
+    the defaults a command shows where they differ from the field's (volumes: --up z);
+    ``style_defaults``: the fields are Style's, whose shown defaults follow --style."""
     decorators = []
     for name, f in fields.items():
         if name in skip:
             continue
         meta = f.metadata
         flag = option_flag(f)
-        default = (defaults or {}).get(name, f.default)
-        shown = _shown_default(default)
-        help_text = meta["help"] + (f" [default: {shown}]" if shown and not meta["negatable"]
-                                    else "")
+        if style_defaults:
+            default_of = _style_default
+        else:
+            shown = (defaults or {}).get(name, f.default)
+            default_of = (lambda ctx, _name, shown=shown: shown)
+        common = dict(cls=FieldOption, field_help=meta["help"], field_name=name,
+                      default_of=default_of, default=None)
         if meta.get("negatable"):
-            decorators.append(click.option(f"{flag}/--no-{flag[2:]}", name, default=None,
-                                           help=help_text))
+            decorators.append(click.option(f"{flag}/--no-{flag[2:]}", name, **common))
         else:
             choices = getattr(meta["parse"], "choices", None)
             metavar = "|".join(choices) if choices else meta["metavar"]
             # repeatable flags (--range) collect a tuple; not given, it is empty
-            decorators.append(click.option(flag, name, default=None, metavar=metavar,
-                                           help=help_text, multiple=meta.get("multiple", False)))
+            decorators.append(click.option(flag, name, metavar=metavar,
+                                           multiple=meta.get("multiple", False), **common))
 
     def apply(func):
         for decorator in reversed(decorators):
@@ -110,10 +183,28 @@ def app():
     """Draw 3D meshes and volumes as stipple illustrations."""
 
 
-@app.command("render", epilog=EXIT_CODES_HELP)
-@click.argument("mesh", type=click.Path(path_type=Path, dir_okay=False))
+OUTPUT_GROUP = ("output", "dpi", "transparent", "quiet", "help")
+CAMERA_GROUP = tuple(camera_fields())
+LOOK_GROUP = ("style_name",) + tuple(n for n in style_fields() if n != "transparent")
+
+RENDER_EXAMPLES = """Examples:
+
+\b
+  stipple render bunny.ply -o bunny.png --style charcoal --gamma 2.7
+  stipple render scan.stl -o print.tif --up z --dpi 600 --dot-size 0.2mm
+  stipple render mesh.obj -o soft.png --aa ssaa:3 --silhouettes
+  stipple render --style pen-ink --help     # the defaults shown are pen-ink's
+
+""" + EXIT_CODES_HELP
+
+
+@app.command("render", cls=GroupedCommand, epilog=RENDER_EXAMPLES, groups=(
+    ("Input", ("max_memory",)), ("Look", LOOK_GROUP), ("Camera", CAMERA_GROUP),
+    ("Output", OUTPUT_GROUP)))
+# a folder is refused by load_mesh, as bad input (exit 3), not by click as usage (exit 2)
+@click.argument("mesh", type=click.Path(path_type=Path))
 @_picture_options
-@_field_options(style_fields())
+@_field_options(style_fields(), style_defaults=True)
 @_field_options(camera_fields())
 def render_command(mesh: Path, output: Path, style_name: str | None, dpi: str | None,
                    quiet: bool, **options: Any):
@@ -138,7 +229,24 @@ def _shape(value: str | None) -> tuple[int, int, int] | None:
     return tuple(int(p) for p in parts)
 
 
-@app.command("volume", epilog=EXIT_CODES_HELP)
+VOLUME_EXAMPLES = """Examples:
+
+\b
+  stipple volume ct.nrrd -o bone.png --range 300:
+  stipple volume ct.nii.gz -o ct.png --mode dvr --range 150:300=0.02 --range 300:=0.9
+  stipple volume dicom-folder/ -o ct.png --series 1.2.840.113619.2.1234 --range 300:
+  stipple volume scan.raw -o scan.png --shape 256,256,128 --dtype int16 --spacing 1,1,2
+  stipple volume ct.nrrd -o ct.png --style charcoal --view 30,10 --silhouettes
+
+""" + EXIT_CODES_HELP
+
+
+@app.command("volume", cls=GroupedCommand, epilog=VOLUME_EXAMPLES, groups=(
+    ("Input", ("shape", "dtype", "endian", "spacing", "series", "max_memory")),
+    ("Range: which values are drawn, and how", tuple(volume_fields())),
+    ("Camera", CAMERA_GROUP),
+    ("Look", LOOK_GROUP),
+    ("Output", OUTPUT_GROUP)))
 @click.argument("volume", type=click.Path(path_type=Path))
 @_picture_options
 @click.option("--shape", default=None, metavar="X,Y,Z",
@@ -152,7 +260,7 @@ def _shape(value: str | None) -> tuple[int, int, int] | None:
 @click.option("--series", default=None, metavar="UID",
               help="DICOM folders with several series: the SeriesInstanceUID to draw")
 @_field_options(volume_fields())
-@_field_options(style_fields(), skip=("shading", "flat"))
+@_field_options(style_fields(), skip=("shading", "flat"), style_defaults=True)
 @_field_options(camera_fields(), defaults={"up": "z"})
 def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str | None,
                    shape: str | None, dtype: str | None, endian: str, spacing: str | None,
@@ -188,8 +296,8 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
 @click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
 @_quiet_option
 def demo_command(folder: Path, size: str, quiet: bool):
-    """Render the built-in samples: the bunny in every preset style, and the stent CT as an
-    iso surface and by direct volume rendering."""
+    """Render the built-in samples: the Stanford bunny in every preset style, the stent CT
+    as an iso surface and by direct volume rendering, and the skull CT as an iso surface."""
     from .demo import run_demo
 
     for path in run_demo(folder, size, progress=False if quiet else None):
@@ -210,7 +318,7 @@ def styles_command():
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
               help="also write the JSON here")
 @click.option("--case", "case", default="all", show_default=True,
-              metavar="bunny|dense|stent|volume512|all",
+              type=click.Choice(CASES + ("all",)),
               help="the built-in bunny, a 1.3-million-triangle icosphere, the stent CT "
                    "(iso and dvr), a generated 512^3 16-bit volume, or all of them")
 @_quiet_option
@@ -218,7 +326,7 @@ def bench_command(repeat: int, size: str, output: Path | None, case: str, quiet:
     """Time the render modes (JSON with medians, spreads and ratios)."""
     import json
 
-    from .bench import CASES, run_bench
+    from .bench import run_bench
     from .image import write_atomically
 
     cases = CASES if case == "all" else (case,)

@@ -19,11 +19,20 @@ class StippleImage:
     ``np.asarray(img)`` gives the pixels."""
 
     def __init__(self, pixels: np.ndarray, dpi: float | None = None):
-        self.pixels = np.ascontiguousarray(pixels, dtype=np.uint8)
+        self.pixels = np.array(pixels, dtype=np.uint8, order="C")  # its own copy
+        self.pixels.flags.writeable = False  # the picture saved is the picture drawn
         self.dpi = dpi
 
     def __array__(self, dtype=None, copy=None):
-        return self.pixels if dtype is None else self.pixels.astype(dtype)
+        """The pixels for numpy: ``np.asarray(img)`` a read-only view, ``np.array(img)`` (or
+        ``copy=True``, or another dtype) a copy of one's own; ``copy=False`` with a dtype that
+        needs a conversion raises, as numpy asks."""
+        converts = dtype is not None and np.dtype(dtype) != self.pixels.dtype
+        if copy is False and converts:
+            raise ValueError(f"StippleImage holds uint8 pixels: {np.dtype(dtype)} needs a copy")
+        if copy or converts:
+            return self.pixels.astype(dtype if dtype is not None else np.uint8, copy=True)
+        return self.pixels.view()  # read-only, as the buffer it looks at
 
     @property
     def shape(self) -> tuple[int, ...]:

@@ -61,6 +61,7 @@ TONES = ("stipple", "three-tone", "plain")
 LIGHTING_MODELS = ("linear", "gamma")
 SHADING = ("fragment", "vertex")
 NOISE_FILTERS = ("nearest", "linear")
+DEFAULT_GAMMA = 1.0
 
 
 @dataclass(frozen=True)
@@ -70,10 +71,12 @@ class Style:
     tone: str = option("stipple", parse_choice(TONES),
                        "stipple: black dots; three-tone: paper, grey and ink; plain: the "
                        "continuous shade, unstippled", "MODE")
-    lighting: str = option("linear", parse_choice(LIGHTING_MODELS),
+    # lighting and gamma default to None, "not given": __post_init__ makes them linear and
+    # 1.0, or the gamma model where a gamma is given without a model (Style(gamma=2.7))
+    lighting: str = option(None, parse_choice(LIGHTING_MODELS),
                            "linear: I = a + max(L.N,0) d; gamma: I = a + ((L.N+1)/2)^alpha d",
                            "MODEL")
-    gamma: float = option(1.0, parse_number(float, 0.0, 20.0, lo_open=True),
+    gamma: float = option(None, parse_number(float, 0.0, 20.0, lo_open=True),
                           "alpha of the gamma lighting model (giving it selects that model)",
                           "ALPHA")
     ambient: float = option(0.1, parse_number(float, 0.0, 1.0), "ambient product a", "A")
@@ -123,15 +126,20 @@ class Style:
                                "relative to the depth (grazing planes draw no lines)", "T")
 
     def __post_init__(self):
+        if self.lighting is None:  # a gamma given alone selects the gamma model
+            object.__setattr__(self, "lighting", "linear" if self.gamma is None else "gamma")
+        if self.gamma is None:
+            object.__setattr__(self, "gamma", DEFAULT_GAMMA)
         parse_option_fields(self)
 
     def replace(self, **changes: Any) -> "Style":
-        """A copy with some fields changed; ``gamma`` alone also selects the gamma model."""
+        """A copy with some fields changed; ``gamma`` alone also selects the gamma model, by
+        the same rule as the constructor's."""
         unknown = sorted(set(changes) - set(style_fields()))
         if unknown:
             raise UsageError(f"unknown style parameter {unknown[0]!r}")
-        if "gamma" in changes and "lighting" not in changes:
-            changes["lighting"] = "gamma"
+        if "gamma" in changes:
+            changes.setdefault("lighting", None)  # "not given": __post_init__ decides
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:
@@ -160,7 +168,7 @@ def _style_from_mapping(data: Any, where: str) -> Style:
             raise UsageError(f"{where}: unknown style parameter {key!r} "
                              f"(known: {', '.join(sorted(known))})")
     try:
-        return Style().replace(**data)  # replace: a lone gamma selects the gamma model
+        return Style(**data)  # a lone gamma selects the gamma model
     except UsageError as exc:
         raise UsageError(f"{where}: {exc}") from None
 

@@ -7,6 +7,7 @@ unit cube (the paper's object coordinates, which index the noise), unit normals,
 from __future__ import annotations
 
 import io as _io
+import os
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,7 +48,7 @@ def load_mesh(source: Any, *, flat: bool = False) -> MeshData:
     if isinstance(source, MeshData):
         return source if not flat else _flatten(source)
     trimesh = _trimesh()
-    if isinstance(source, (str, Path)):
+    if isinstance(source, (str, os.PathLike)):
         mesh = _read(Path(source))
         where = str(source)
     elif isinstance(source, trimesh.Scene):
