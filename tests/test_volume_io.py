@@ -542,7 +542,8 @@ def test_corrupt_npy(tmp_path):
     path.write_bytes(path.read_bytes()[:150])
     with pytest.raises(InputError) as info:
         load_volume(path)
-    assert_one_line_error(info, path, "cannot read NumPy")
+    # refused from the header, before numpy allocates for the array
+    assert_one_line_error(info, path, "the header announces", "truncated")
 
 
 def test_non_positive_spacing_in_a_nrrd(tmp_path):

@@ -163,8 +163,19 @@ def _quiet_option(func):
                              "for runs of more than a couple of seconds)")(func)
 
 
+def _max_memory(value: str | None) -> int | None:
+    from .limits import parse_memory
+
+    return None if value is None else parse_memory(value)
+
+
 def _picture_options(func):
-    """-o, --style, --dpi and --quiet: the same for every command that draws one picture."""
+    """-o, --style, --dpi, --quiet and --max-memory: the same for every command that draws
+    one picture."""
+    func = click.option("--max-memory", default=None, metavar="SIZE",
+                        help="refuse inputs whose headers announce more than SIZE (512M, 4G) "
+                             "to load and draw, before reading them [default: 80% of the "
+                             "memory available]")(func)
     func = _quiet_option(func)
     func = click.option("--dpi", default=None, metavar="DPI",
                         help="print resolution: stored in the file, and turns mm lengths into "
@@ -207,15 +218,16 @@ RENDER_EXAMPLES = """Examples:
 @_field_options(style_fields(), style_defaults=True)
 @_field_options(camera_fields())
 def render_command(mesh: Path, output: Path, style_name: str | None, dpi: str | None,
-                   quiet: bool, **options: Any):
+                   quiet: bool, max_memory: str | None, **options: Any):
     """Render a mesh file (OBJ, PLY, STL, OFF, glTF/GLB) as a stipple drawing."""
     from .image import check_output_path
     from .render import render
 
     resolution = _dpi(dpi)
+    budget = _max_memory(max_memory)
     check_output_path(output)
     image = render(mesh, style_name, dpi=resolution, progress=False if quiet else None,
-                   **_overrides(options))
+                   max_memory=budget, **_overrides(options))
     image.save(output, dpi=resolution)
     click.echo(str(output))
 
@@ -264,7 +276,8 @@ VOLUME_EXAMPLES = """Examples:
 @_field_options(camera_fields(), defaults={"up": "z"})
 def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str | None,
                    shape: str | None, dtype: str | None, endian: str, spacing: str | None,
-                   series: str | None, quiet: bool, **options: Any):
+                   series: str | None, quiet: bool, max_memory: str | None,
+                   **options: Any):
     """Render a scalar volume (NRRD, NIfTI, a DICOM folder or file, .npy/.npz, raw) as a
     stipple drawing: an iso surface (--mode iso) or direct volume rendering (--mode dvr) over
     the scalar ranges given with --range. Scans are drawn in their LPS frame with --up z by
@@ -278,6 +291,7 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
 
     resolution = _dpi(dpi)
     voxel_size = None if spacing is None else parse_vector(spacing, 3, "--spacing")
+    budget = _max_memory(max_memory)
     check_output_path(output)
     with Progress(False if quiet else None) as progress, warnings.catch_warnings():
         warnings.simplefilter("always", VolumeWarning)
@@ -285,7 +299,7 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
             f"warning: {message}")
         image = render_volume(volume, style_name, dpi=resolution, shape=_shape(shape),
                               dtype=dtype, endian=endian, spacing=voxel_size, series=series,
-                              progress=progress, **_overrides(options))
+                              progress=progress, max_memory=budget, **_overrides(options))
     image.save(output, dpi=resolution)
     click.echo(str(output))
 

@@ -299,19 +299,21 @@ class SurfaceRenderer(Renderer):
 
 def render(mesh: Any, style: Style | str | None = None, camera: Camera | None = None, *,
            dpi: float | None = None, progress: bool | Progress | None = None,
-           **overrides: Any) -> StippleImage:
+           max_memory: Any = None, **overrides: Any) -> StippleImage:
     """Render ``mesh`` (a path, a trimesh.Trimesh, (vertices, faces) or MeshData) as a stipple
     drawing. ``style`` is a preset name, a style file or a Style; keyword overrides set single
     Style or Camera fields, e.g. ``render("bunny.ply", "charcoal", gamma=2.7, size=(800, 600))``.
     ``progress`` (default: when stderr is a terminal) shows the load and the render on stderr
-    when they take more than a couple of seconds (``stipple.progress``).
+    when they take more than a couple of seconds (``stipple.progress``); ``max_memory``
+    (bytes, or ``"4G"``) replaces the memory budget a mesh file is checked against before it
+    is read (``stipple.limits``).
     """
     style, camera = resolve(style, camera, **overrides)
     check_dpi(dpi)
     with progress_for(progress) as shown:
         with shown.task(f"loading {mesh}" if isinstance(mesh, (str, os.PathLike))
                         else "preparing the mesh"):
-            data = load_mesh(mesh)
+            data = load_mesh(mesh, max_memory=max_memory)
         with shown.task("rendering"):
             renderer = SurfaceRenderer(data, style, camera, dpi)
             try:

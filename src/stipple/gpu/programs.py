@@ -89,7 +89,11 @@ def program(ctx, name: str, defines: Mapping[str, object] | None = None):
     try:
         prog = ctx.program(vertex_shader=vertex, fragment_shader=fragment)
     except Exception as exc:
-        raise GPUError(f"shader {name} failed to compile: {str(exc).strip()}") from None
+        # the compiler's log, one line: the first error it names
+        log = [line.strip() for line in str(exc).splitlines() if line.strip()]
+        first = next((line for line in log if "error" in line.lower() and line[0].isdigit()),
+                     log[-1] if log else type(exc).__name__)
+        raise GPUError(f"shader {name} failed to compile: {first}") from None
     _programs[key] = prog
     return prog
 

@@ -18,6 +18,7 @@ from pydicom.errors import InvalidDicomError
 
 from stipple.errors import InputError, UsageError
 from stipple.io.base import ReadOptions, Volume, one_line
+from stipple.limits import check_volume
 
 # Slices closer than this along the normal (mm) are taken to be at the same place: a series
 # that holds several stacks (echoes, phases, repeats) rather than one volume.
@@ -68,7 +69,7 @@ def read_series_folder(folder: Path, options: ReadOptions = ReadOptions()) -> Vo
         slices = groups[series]
     else:
         raise InputError(f"{folder}: no DICOM series {series!r} here (found: {_describe(groups)})")
-    return _assemble(slices, str(folder))
+    return _assemble(slices, str(folder), options)
 
 
 def read_series_of_file(path: Path, options: ReadOptions = ReadOptions()) -> Volume:
@@ -84,7 +85,7 @@ def read_series_of_file(path: Path, options: ReadOptions = ReadOptions()) -> Vol
             f"{path}: this slice belongs to series {header.series_uid}, not --series {series}"
         )
     slices = _scan_folder(path.parent)[header.series_uid]
-    return _assemble(slices, str(path))
+    return _assemble(slices, str(path), options)
 
 
 # --- header pass ---------------------------------------------------------------------------
@@ -196,7 +197,7 @@ def _describe(groups: dict[str, list[_SliceHeader]]) -> str:
 # --- geometry and pixels -------------------------------------------------------------------
 
 
-def _assemble(slices: list[_SliceHeader], source: str) -> Volume:
+def _assemble(slices: list[_SliceHeader], source: str, options: ReadOptions) -> Volume:
     if any(s.frames > 1 for s in slices):
         raise InputError(
             f"{source}: multi-frame DICOM (several images in one file) is not supported; "
@@ -213,6 +214,10 @@ def _assemble(slices: list[_SliceHeader], source: str) -> Volume:
 
     ordered, gap, origin, direction = _stack_geometry(slices, source)
     row_step, column_step = ordered[0].pixel_spacing or (1.0, 1.0)
+    # the stack, in the stored type and a rescaled one (16-bit pixels, rescaled to 32 bits at
+    # most), before any pixel is read
+    check_volume((ordered[0].columns, ordered[0].rows, len(ordered)), 2 + 4, source,
+                 options.max_memory, kind="DICOM series")
     data = _read_pixels(ordered)
     return Volume(
         data=data,

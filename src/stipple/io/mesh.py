@@ -7,8 +7,11 @@ unit cube (the paper's object coordinates, which index the noise), unit normals,
 from __future__ import annotations
 
 import io as _io
+import logging
+import math
 import os
 import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -18,6 +21,7 @@ import numpy as np
 from ..errors import InputError
 from . import formats
 from .base import ReadOptions
+from .mesh_headers import check_mesh_file
 
 MESH_SUFFIXES = formats.extensions("mesh")
 
@@ -42,14 +46,17 @@ def _trimesh():
     return trimesh
 
 
-def load_mesh(source: Any, *, flat: bool = False) -> MeshData:
+def load_mesh(source: Any, *, flat: bool = False, max_memory: Any = None) -> MeshData:
     """A path, a ``trimesh.Trimesh`` / ``trimesh.Scene``, a ``(vertices, faces)`` pair, or a
-    ``MeshData`` (returned as it is unless ``flat`` asks for face normals)."""
+    ``MeshData`` (returned as it is unless ``flat`` asks for face normals).
+
+    A file whose header announces more than the file or memory holds is refused before it is
+    read (``stipple.limits``; ``max_memory``, e.g. ``"4G"``, replaces the memory budget)."""
     if isinstance(source, MeshData):
         return source if not flat else _flatten(source)
     trimesh = _trimesh()
     if isinstance(source, (str, os.PathLike)):
-        mesh = _read(Path(source))
+        mesh = _read(Path(source), max_memory)
         where = str(source)
     elif isinstance(source, trimesh.Scene):
         mesh = _concatenate_scene(source, "scene")
@@ -82,7 +89,7 @@ def mesh_from_arrays(vertices: Any, faces: Any, *, flat: bool = False,
     return _to_mesh_data(vertices, faces, source, flat)
 
 
-def _read(path: Path):
+def _read(path: Path, max_memory: Any = None):
     if not path.exists():
         raise InputError(f"file not found: {path}")
     if path.is_dir():
@@ -91,15 +98,21 @@ def _read(path: Path):
     if reader is None:
         raise InputError(f"unknown mesh format {path.suffix.lower() or '(no suffix)'!r} for "
                          f"{path} (known: {' '.join(s[1:] for s in MESH_SUFFIXES)})")
-    return reader.load()(path, ReadOptions())
+    return reader.load()(path, ReadOptions(max_memory=max_memory))
 
 
 def read_mesh_file(path: Path, options: ReadOptions = ReadOptions()):
-    """A mesh file through trimesh, as one ``trimesh.Trimesh`` (scenes flattened)."""
-    trimesh = _trimesh()
+    """A mesh file through trimesh, as one ``trimesh.Trimesh`` (scenes flattened), once its
+    header's counts are known to fit in the file and in memory."""
     suffix = path.suffix.lower()
     try:
-        with warnings.catch_warnings():
+        check_mesh_file(path, formats.by_extension(path, "mesh").name, options.max_memory)
+    except OSError as exc:
+        raise InputError(f"cannot read {path}: {exc.strerror}") from None
+    trimesh = _trimesh()
+    try:
+        with warnings.catch_warnings(), _quiet_logger("trimesh"), np.errstate(all="ignore"):
+            # trimesh logs what it tries and fails (with tracebacks): the error below says it
             warnings.simplefilter("ignore")
             loaded = trimesh.load(str(path), force=None, process=False)
     except Exception as exc:  # every reader raises its own kinds; all mean a broken file
@@ -111,6 +124,18 @@ def read_mesh_file(path: Path, options: ReadOptions = ReadOptions()):
     if not isinstance(loaded, trimesh.Trimesh):
         raise InputError(f"{path} holds no triangles (a {type(loaded).__name__})")
     return loaded
+
+
+@contextmanager
+def _quiet_logger(name: str):
+    """Nothing from ``name`` or its children (whose level is the parent's) reaches stderr."""
+    logger = logging.getLogger(name)
+    level = logger.level
+    logger.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
 
 
 def _concatenate_scene(scene, where: str):
@@ -129,9 +154,19 @@ def _to_mesh_data(vertices: np.ndarray, faces: np.ndarray, where: str, flat: boo
     if not np.isfinite(vertices).all():
         bad = int((~np.isfinite(vertices)).any(axis=1).sum())
         raise InputError(f"{where}: {bad} vertices have NaN or infinite coordinates")
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.ndim != 2 or faces.shape[1] != 3:
+        raise InputError(f"{where}: not a triangle mesh in 3D (vertices {vertices.shape}, "
+                         f"faces {faces.shape}): corrupt file?")
+    if faces.dtype.kind not in "iu" or faces.min() < 0 or faces.max() >= len(vertices):
+        raise InputError(f"{where}: a face refers to a vertex that does not exist (corrupt "
+                         "file?)")
     used = vertices[np.unique(faces)]
     lo, hi = used.min(axis=0), used.max(axis=0)
-    extent = float((hi - lo).max())
+    with np.errstate(over="ignore", invalid="ignore"):
+        extent = float((hi - lo).max())
+    if not math.isfinite(extent) or extent > np.finfo(np.float32).max:
+        raise InputError(f"{where}: vertex coordinates span more than a float can hold "
+                         f"({float(np.abs(used).max()):.3g}): corrupt file?")
     if not extent > 0:
         raise InputError(f"{where}: the mesh is degenerate (all its vertices are one point)")
 
@@ -140,18 +175,23 @@ def _to_mesh_data(vertices: np.ndarray, faces: np.ndarray, where: str, flat: boo
     # trimesh keeps normals a file provides and computes angle-weighted ones otherwise.
     mesh = source_mesh if source_mesh is not None else trimesh.Trimesh(vertices, faces,
                                                                        process=False)
-    mesh = trimesh.Trimesh(mesh.vertices, mesh.faces, process=True, validate=False,
-                           vertex_normals=_file_normals(mesh))
-    areas = mesh.area_faces
+    with warnings.catch_warnings(), _quiet_logger("trimesh"), np.errstate(all="ignore"):
+        # trimesh's merging casts and divides; on odd but finite data that only warns
+        warnings.simplefilter("ignore")
+        mesh = trimesh.Trimesh(mesh.vertices, mesh.faces, process=True, validate=False,
+                               vertex_normals=_file_normals(mesh))
+        areas = mesh.area_faces
+        normals = np.asarray(mesh.vertex_normals, dtype=np.float64)
+        face_normals = np.asarray(mesh.face_normals) if flat else None
     if not len(mesh.faces) or not (areas > 0).any():
         raise InputError(f"{where}: the mesh is degenerate (its triangles have no area)")
     unit_positions = (np.asarray(mesh.vertices) - lo) / extent
-    normals = np.asarray(mesh.vertex_normals, dtype=np.float64)
+    normals = np.where(np.isfinite(normals), normals, 0.0)
     indices = np.asarray(mesh.faces, dtype=np.uint32)
     centre, radius = _bounding_sphere(unit_positions)
     data = MeshData(unit_positions.astype(np.float32), _unit(normals), indices, centre, radius,
                     extent, where)
-    return _flatten(data, np.asarray(mesh.face_normals)) if flat else data
+    return _flatten(data, face_normals) if flat else data
 
 
 def _file_normals(mesh):

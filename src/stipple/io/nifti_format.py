@@ -9,6 +9,7 @@ import numpy as np
 
 from stipple.errors import InputError
 from stipple.io.base import ReadOptions, Volume, one_line
+from stipple.limits import check_volume
 
 # NIfTI world coordinates are RAS; flipping the first two axes gives DICOM's LPS.
 _RAS_TO_LPS = np.diag([-1.0, -1.0, 1.0, 1.0])
@@ -18,10 +19,13 @@ def read_nifti(path: Path, options: ReadOptions = ReadOptions()) -> Volume:
     source = str(path)
     try:
         image = nibabel.load(source)
+        _check_announced(image, path, options)
         # dataobj keeps the stored dtype unless the header asks for scl_slope/scl_inter
         # scaling, where nibabel returns floats; get_fdata() would always give float64.
         data = np.asarray(image.dataobj)
         affine = np.asarray(image.affine, dtype=np.float64)
+    except InputError:
+        raise
     except Exception as exc:  # nibabel, gzip and zlib raise many kinds for a bad file
         raise InputError(f"{source}: cannot read NIfTI: {one_line(exc)}") from exc
 
@@ -49,3 +53,24 @@ def read_nifti(path: Path, options: ReadOptions = ReadOptions()) -> Volume:
         direction=axis_vectors / spacing,
         source=source,
     )
+
+
+def _check_announced(image, path: Path, options: ReadOptions) -> None:
+    """The voxels the header announces must fit in the file (uncompressed) and in memory,
+    before nibabel reads them; scaled data arrives as float64."""
+    header = image.header
+    shape = tuple(int(n) for n in header.get_data_shape())
+    if not shape or min(shape) <= 0:
+        raise InputError(f"{path}: the NIfTI header gives no voxels (shape {shape})")
+    itemsize = header.get_data_dtype().itemsize
+    slope, _inter = header.get_slope_inter()
+    if slope is not None and slope != 1:
+        itemsize = max(itemsize, 8)
+    file_bytes = None
+    if not path.name.lower().endswith(".gz"):
+        offset = int(header.get("vox_offset", 0)) if "vox_offset" in header else 0
+        file_bytes = max(path.stat().st_size - offset, 0)
+        # the file holds the stored type, not the scaled one
+        check_volume(shape, header.get_data_dtype().itemsize, str(path), None, file_bytes,
+                     kind="NIfTI")
+    check_volume(shape, itemsize, str(path), options.max_memory, kind="NIfTI")

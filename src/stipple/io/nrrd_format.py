@@ -9,6 +9,7 @@ import numpy as np
 
 from stipple.errors import InputError
 from stipple.io.base import ReadOptions, Volume, one_line
+from stipple.limits import check_volume
 
 # Sign flips taking each anatomical NRRD space to LPS: RAS differs from LPS in the first two
 # axes, LAS in the second only. The non-anatomical spaces have no patient frame to convert
@@ -28,6 +29,11 @@ _TO_LPS_SIGNS = {
 
 def read_nrrd(path: Path, options: ReadOptions = ReadOptions()) -> Volume:
     source = str(path)
+    try:
+        announced = nrrd.read_header(source)
+    except Exception as exc:  # pynrrd raises many kinds for a bad header
+        raise InputError(f"{source}: cannot read NRRD: {one_line(exc)}") from exc
+    _check_announced(announced, path, options)
     try:
         # index_order='C' hands back [z, y, x]; the header keeps the file's axis order (x first).
         data, header = nrrd.read(source, index_order="C")
@@ -70,6 +76,46 @@ def read_nrrd(path: Path, options: ReadOptions = ReadOptions()) -> Volume:
         direction=direction,
         source=source,
     )
+
+
+# Bytes per value of the NRRD types (pynrrd's names and their synonyms).
+_TYPE_SIZES = {
+    1: ("signed char", "int8", "int8_t", "uchar", "unsigned char", "uint8", "uint8_t"),
+    2: ("short", "short int", "signed short", "signed short int", "int16", "int16_t",
+        "ushort", "unsigned short", "unsigned short int", "uint16", "uint16_t"),
+    4: ("int", "signed int", "int32", "int32_t", "uint", "unsigned int", "uint32", "uint32_t",
+        "float"),
+    8: ("longlong", "long long", "long long int", "signed long long", "signed long long int",
+        "int64", "int64_t", "ulonglong", "unsigned long long", "unsigned long long int",
+        "uint64", "uint64_t", "double"),
+}
+_ITEMSIZE = {name: size for size, names in _TYPE_SIZES.items() for name in names}
+
+
+def _check_announced(header: dict, path: Path, options: ReadOptions) -> None:
+    """The voxels the header announces must fit in the file (raw encoding) and in memory,
+    before pynrrd allocates for them."""
+    try:
+        sizes = [int(n) for n in np.asarray(header.get("sizes", []), dtype=np.int64).ravel()]
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{path}: NRRD 'sizes' must be whole numbers") from None
+    if not sizes or min(sizes) <= 0:
+        raise InputError(f"{path}: NRRD 'sizes' must be positive voxel counts, got {sizes}")
+    itemsize = _ITEMSIZE.get(str(header.get("type", "")).lower(), 1)
+    file_bytes = None
+    if str(header.get("encoding", "raw")).lower() == "raw":
+        data_file = header.get("data file") or header.get("datafile")
+        stored = path if not data_file else path.parent / str(data_file).split()[0]
+        try:
+            file_bytes = stored.stat().st_size
+        except OSError as exc:
+            raise InputError(f"{path}: cannot read the NRRD data file {stored}: "
+                             f"{one_line(exc)}") from exc
+    elif str(header.get("encoding", "")).lower() in ("ascii", "text", "txt"):
+        itemsize = 1  # one digit a value at least
+        file_bytes = path.stat().st_size
+    check_volume(sizes, itemsize, str(path), options.max_memory, file_bytes,
+                 kind="NRRD")
 
 
 def _lps_signs(header: dict, source: str) -> tuple[float, float, float]:

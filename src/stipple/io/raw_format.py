@@ -13,6 +13,7 @@ import numpy as np
 
 from stipple.errors import InputError, UsageError
 from stipple.io.base import ReadOptions, Volume, one_line
+from stipple.limits import check_volume
 
 RAW_DTYPES = ("uint8", "int8", "uint16", "int16", "uint32", "int32", "float32", "float64")
 
@@ -42,6 +43,8 @@ def read_raw(path: Path, options: ReadOptions) -> Volume:
             f"{source}: {_size_mismatch(actual, expected, voxels, nx, ny, nz, voxel_type)}"
         )
 
+    check_volume((nx, ny, nz), voxel_type.itemsize, source, options.max_memory,
+                 kind="raw data")
     try:
         flat = np.fromfile(path, dtype=file_type, count=voxels)
     except (OSError, ValueError) as exc:

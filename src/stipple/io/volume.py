@@ -28,13 +28,16 @@ def load_volume(
     endian: str = "little",
     spacing: tuple[float, float, float] | None = None,
     series: str | None = None,
+    max_memory: Any = None,
 ) -> Volume:
     """Load a volume from a file or a DICOM folder, picking the reader from the path.
 
     ``shape`` (x, y, z), ``dtype`` and ``endian`` describe headerless raw files only. ``spacing``
     (x, y, z in mm) is used for formats that carry none (NumPy, raw) and, when given, replaces
     the voxel size a header records (e.g. a NRRD saved without spacing). ``series`` picks one
-    SeriesInstanceUID from a DICOM folder holding several.
+    SeriesInstanceUID from a DICOM folder holding several. A header that announces more
+    voxels than the file or memory holds is refused before anything is allocated
+    (``stipple.limits``; ``max_memory``, e.g. ``"4G"``, replaces the memory budget).
     """
     location = Path(path)
     source = str(location)
@@ -55,7 +58,8 @@ def load_volume(
     if series is not None and "DICOM" not in reader.name:
         raise UsageError(f"{source}: --series only applies to DICOM folders and files")
 
-    options = ReadOptions(shape=shape, dtype=dtype, endian=endian, series=series)
+    options = ReadOptions(shape=shape, dtype=dtype, endian=endian, series=series,
+                          max_memory=max_memory)
     volume = reader.load()(location, options)
     if spacing_option is not None:
         volume.spacing = spacing_option

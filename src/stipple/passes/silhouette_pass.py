@@ -17,11 +17,17 @@ import numpy as np
 
 from ..camera import Framing
 from ..gpu import units
+from ..errors import UsageError
 from ..gpu.programs import program, set_uniforms
 from ..style import Style
 from .fullscreen import FullscreenTriangle
 from .gbuffer import GBuffer
 
+
+
+# The widest outline drawn: each pixel compares this many neighbours along x and y, so the
+# width bounds the pass's cost (and the loop bounds the shader is compiled with).
+MAX_LINE_PIXELS = 64.0
 
 
 def line_reach(line_pixels: float) -> tuple[int, int]:
@@ -57,6 +63,9 @@ class SilhouettePass:
 
     def __init__(self, ctx, style: Style, size: tuple[int, int], line_pixels: float, *,
                  depth_from_texture: bool = False):
+        if not line_pixels <= MAX_LINE_PIXELS:
+            raise UsageError(f"--line-width is {line_pixels:g} pixels in this picture; at most "
+                             f"{MAX_LINE_PIXELS:g} are drawn")
         self.ctx, self.style, self.size = ctx, style, size
         self.depth_from_texture = depth_from_texture
         self.reach = line_reach(line_pixels)

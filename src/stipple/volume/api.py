@@ -21,7 +21,7 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
                   *, dpi: float | None = None, options: VolumeOptions | None = None,
                   shape=None, dtype=None, endian: str = "little", spacing=None,
                   series: str | None = None, progress: bool | Progress | None = None,
-                  **overrides: Any) -> StippleImage:
+                  max_memory: Any = None, **overrides: Any) -> StippleImage:
     """Render a scalar volume as a stipple drawing.
 
     ``source`` is a volume file (NRRD, NIfTI, DICOM file or folder, .npy/.npz, raw with
@@ -32,7 +32,9 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
         render_volume("ct.nrrd", mode="dvr", ranges=["300:3000=0.8"], view=(30, 10))
 
     Volumes are placed in their LPS patient frame, and the camera's up axis defaults to z
-    (superior), so the default view looks at a scan from the front. ``progress`` (default: when
+    (superior), so the default view looks at a scan from the front. ``max_memory`` (bytes, or
+    ``"4G"``) replaces the memory budget a load and its render are checked against before
+    anything is allocated (``stipple.limits``). ``progress`` (default: when
     stderr is a terminal; or a ``stipple.progress.Progress`` to report to) shows how far the
     load and the render are, for runs that take more than a couple of seconds.
     """
@@ -51,9 +53,9 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
         else:
             with shown.task(f"loading {_name(source)}"):
                 volume = as_volume(source, shape=shape, dtype=dtype, endian=endian,
-                                   spacing=spacing, series=series)
+                                   spacing=spacing, series=series, max_memory=max_memory)
             with shown.task("preparing the volume"):
-                field = prepare_field(volume)
+                field = prepare_field(volume, max_memory=max_memory)
         renderer = VolumeRenderer(None, style, camera, options, dpi, field=field)
         try:
             with shown.task("rendering", total=1) as task:

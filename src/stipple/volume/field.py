@@ -14,6 +14,7 @@ import numpy as np
 from ..camera import box_corners
 from ..errors import InputError, UsageError, VolumeWarning
 from ..gpu.context import capabilities
+from ..limits import VOLUME_DRAW_BYTES_PER_VOXEL, check_memory
 
 TEXEL_MAX = 65535          # scalars live in a normalised 16-bit texture
 BRICK_SIZE = 8              # voxels per side of one empty-space-skipping brick
@@ -142,10 +143,14 @@ def brick_min_max(texels: np.ndarray, size: int = BRICK_SIZE) -> tuple[np.ndarra
     return lo, hi
 
 
-def prepare_field(volume, max_size: int | None = None) -> ScalarField:
+def prepare_field(volume, max_size: int | None = None, max_memory=None) -> ScalarField:
     """Normalise ``volume`` (a ``stipple.io.volume.Volume``) into 16-bit texels, downsampling
-    with a warning where it exceeds the driver's 3D texture size, and place it in object space."""
+    with a warning where it exceeds the driver's 3D texture size, and place it in object space.
+    What drawing it takes beyond its data must fit in memory (``stipple.limits``)."""
     data = volume.data
+    check_memory(data.size * VOLUME_DRAW_BYTES_PER_VOXEL,
+                 f"{'x'.join(str(n) for n in data.shape[::-1])} voxels",
+                 volume.source or "volume", max_memory)
     spacing = np.asarray(volume.spacing, dtype=np.float64)
     limit = max_size or capabilities().max_3d_texture_size
     shape_zyx = np.asarray(data.shape)
@@ -188,7 +193,7 @@ def _tex_to_object(volume, shape_zyx: tuple[int, int, int], spacing: np.ndarray)
 
 
 def as_volume(source: Any, *, shape=None, dtype=None, endian: str = "little", spacing=None,
-              series: str | None = None):
+              series: str | None = None, max_memory=None):
     """A ``Volume`` from a path (any format ``load_volume`` reads), a [z, y, x] array, or a
     ``Volume``. ``spacing`` (x, y, z mm) applies to arrays and replaces a file's own."""
     from ..io.volume import Volume, checked_spacing_option, from_array, load_volume
@@ -200,7 +205,7 @@ def as_volume(source: Any, *, shape=None, dtype=None, endian: str = "little", sp
         return source
     if isinstance(source, (str, os.PathLike)):
         return load_volume(source, shape=shape, dtype=dtype, endian=endian, spacing=spacing,
-                           series=series)
+                           series=series, max_memory=max_memory)
     if isinstance(source, np.ndarray) or hasattr(source, "__array__"):
         if shape is not None or dtype is not None or series is not None:
             raise UsageError("shape, dtype and series describe files; an array has its own")
