@@ -337,3 +337,26 @@ def test_bench_reports_medians_and_ratios_that_agree(capsys, tmp_path, case):
         assert result["readback"]["median_ms"] > 0 and result["png_encode"]["median_ms"] > 0
         target = result["targets"]["silhouettes"]
         assert target["met"] == (target["added_cost"] <= target["target"])
+
+
+@pytest.mark.parametrize("command", ["render", "volume"])
+def test_the_same_command_in_two_fresh_processes_writes_identical_bytes(tmp_path, box_obj,
+                                                                        command):
+    if command == "render":
+        args = ["render", str(box_obj), "--style", "charcoal", "--view", "25,15"]
+    else:
+        source = tmp_path / "ramp.npy"
+        z, y, x = np.mgrid[:24, :24, :24]
+        np.save(source, (np.hypot(np.hypot(x - 12, y - 12), z - 12) < 9).astype(np.float32))
+        args = ["volume", str(source), "--mode", "dvr", "--range", "0.5:=0.3"]
+    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "src"))
+    outputs = []
+    for run in range(2):
+        out = tmp_path / f"{run}.png"
+        result = subprocess.run([sys.executable, "-m", "stipple", *args, "-o", str(out),
+                                 "--size", "160x120", "--seed", "7"], capture_output=True,
+                                text=True, env=env, timeout=120)
+        assert result.returncode == 0, result.stderr
+        outputs.append(out.read_bytes())
+    assert outputs[0] == outputs[1]
+    assert (np.asarray(Image.open(tmp_path / "0.png")) < 128).any()

@@ -80,11 +80,53 @@ def test_trilinear_sample_matches_texels_at_their_centres():
     assert np.allclose(trilinear_sample(volume, centres + 1.0), trilinear_sample(volume, centres))
 
 
-def test_linear_filter_cdf_makes_filtered_noise_uniform():
-    cdf = linear_filter_cdf(32, 0)
-    rng = np.random.default_rng(99)
-    filtered = trilinear_sample(white_noise(32, 0), rng.random((200_000, 3)))
-    corrected = np.interp(filtered, np.linspace(0, 1, len(cdf)), cdf)
-    for q in (0.1, 0.3, 0.5, 0.7, 0.9):
-        assert (filtered <= q).mean() != pytest.approx(q, abs=0.03) or q == 0.5
-        assert (corrected <= q).mean() == pytest.approx(q, abs=0.01)
+# Linear filtering measured on the GPU's own filtering: a flat quad at shade I (ambient light
+# alone) is paper where the (corrected) filtered noise is at most I, so its paper fraction is
+# the CDF of what the sampler returns. The quad is tilted through the noise (z = y), so it
+# crosses texels at every depth as a surface does: a quad at one z would see one slice of the
+# filter, whose values spread differently.
+LINEAR_VIEW = dict(size=(320, 320), light=(0, 0, 1), projection="ortho", noise_res=32,
+                   noise_scale=96, noise_filter="linear")
+SHADES = (0.15, 0.3, 0.5, 0.7, 0.85)
+
+
+TILTED_QUAD = (np.array([[0, 0, 0], [1, 0, 0], [1, 1, 1], [0, 1, 1]], dtype=float),
+               np.array([[0, 1, 2], [0, 2, 3]]))
+
+
+def _paper_fractions(seed: int) -> np.ndarray:
+    from conftest import interior, render_rgba
+
+    fractions = []
+    for shade in SHADES:
+        paper, mask = render_rgba(TILTED_QUAD, ambient=shade, diffuse=0.0, seed=seed,
+                                  **LINEAR_VIEW)
+        region = interior(mask)
+        assert region.sum() > 25_000
+        fractions.append(paper[region].mean())
+    return np.array(fractions)
+
+
+def test_the_linear_filter_correction_holds_the_tone_on_the_gpu(gl):
+    # with the CDF correction, the paper fraction is the shade: the tone holds
+    fractions = _paper_fractions(seed=101)
+    assert np.abs(fractions - np.array(SHADES)).max() <= 0.025, fractions
+
+
+def test_without_the_correction_the_gpu_filtered_tone_misses(gl, monkeypatch):
+    import stipple.noise as noise
+
+    # the identity table: filtered values used as they come from the sampler
+    monkeypatch.setattr(noise, "linear_filter_cdf",
+                        lambda res, seed, size=noise.CDF_SIZE: np.linspace(
+                            0.0, 1.0, size, dtype=np.float32))
+    fractions = _paper_fractions(seed=202)  # a seed of its own: a texture table of its own
+    misses = np.abs(fractions - np.array(SHADES))
+    # averaging piles values up around 1/2: light tones get too much ink, dark ones too little
+    assert misses[0] > 0.06 and misses[-1] > 0.06, fractions
+    assert fractions[0] < SHADES[0] and fractions[-1] > SHADES[-1]
+    # and what the GPU's filter gives is the distribution the correction is built from
+    monkeypatch.undo()
+    cdf = noise.linear_filter_cdf(32, 202)
+    grid = np.linspace(0.0, 1.0, len(cdf))
+    assert np.abs(np.interp(SHADES, grid, cdf) - fractions).max() <= 0.025, fractions

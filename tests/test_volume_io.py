@@ -396,9 +396,7 @@ def test_from_array_checks_and_wraps():
 
 
 def test_sample_stent_nrrd():
-    path = SAMPLE_DATA / "stent.nrrd"
-    if not path.exists():
-        pytest.skip("sample data absent")
+    path = SAMPLE_DATA / "stent.nrrd"  # committed and packaged: never skipped
     volume = load_volume(path)
     assert volume.data.shape == (256, 128, 128)
     assert volume.data.dtype == np.int16
@@ -406,9 +404,7 @@ def test_sample_stent_nrrd():
 
 
 def test_sample_skull_nrrd():
-    path = SAMPLE_DATA / "skull.nrrd"
-    if not path.exists():
-        pytest.skip("sample data absent")
+    path = SAMPLE_DATA / "skull.nrrd"  # committed and packaged: never skipped
     volume = load_volume(path)
     assert volume.data.shape == (64, 64, 64)
     assert volume.data.dtype == np.float32

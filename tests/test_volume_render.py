@@ -288,14 +288,18 @@ def test_silhouettes_apply_to_volumes():
     assert (outlined < 128).sum() > 200  # the outline
 
 
-@pytest.mark.parametrize("aa", ["ssaa:2", "msaa:4", "tangent:8", "analytic"])
+def _sample_shading() -> bool:
+    from stipple.gpu.context import capabilities, per_sample_shading_available
+    return per_sample_shading_available() and capabilities().max_samples >= 4
+
+
+@pytest.mark.parametrize("aa", ["ssaa:2", pytest.param("msaa:4", marks=pytest.mark.skipif(
+    not _sample_shading(), reason="the driver cannot shade per sample (msaa is refused)")),
+    "tangent:8", "analytic"])
 def test_anti_aliasing_applies_to_volumes_and_keeps_the_tone(aa):
     common = dict(iso=500.0, size=(160, 160), transparent=True, **ORTHO)
     sharp_paper, sharp_mask = rgba(render_volume(ball(48), **common))
-    try:
-        soft_paper, soft_mask = rgba(render_volume(ball(48), aa=aa, **common))
-    except stipple.GPUError as exc:  # msaa needs per-sample shading
-        pytest.skip(str(exc))
+    soft_paper, soft_mask = rgba(render_volume(ball(48), aa=aa, **common))
     assert soft_paper.shape == sharp_paper.shape
     assert len(np.unique(np.round(soft_paper[interior(soft_mask)], 3))) > 3  # grey dot edges
     assert abs(soft_paper[interior(soft_mask)].mean()
@@ -416,7 +420,7 @@ def bad_inputs(tmp_path):
     ("nans", [], 3, "NaN"),
     ("empty", [], 3, "empty"),
     ("flat", [], 3, "not a 3D volume"),
-    ("folder", [], 3, ""),
+    ("folder", [], 3, "no DICOM image slices"),
     ("good", ["--range", "-1000:-500", "--iso", "-700", "--window", "-1000:1000"], 0, None),
     ("good", ["--range", "5:1"], 2, "LO < HI"),
     ("good", ["--range", "x"], 2, "LO:HI"),

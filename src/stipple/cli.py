@@ -357,8 +357,8 @@ def main(argv: list[str] | None = None) -> int:
         app.main(args=argv, prog_name="stipple", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return exc.exit_code
-    except click.exceptions.Abort:
-        click.echo("error: aborted", err=True)
+    except click.exceptions.Abort:  # click's name for a KeyboardInterrupt (Ctrl-C) inside it
+        click.echo("error: interrupted", err=True)
         return 130
     except click.ClickException as exc:
         # click's usage errors (unknown flag, missing argument) as one line, like ours
