@@ -432,3 +432,14 @@ def test_damaged_files_load_or_fail_as_bad_input(seeds, tmp_path_factory, fmt, c
         assert exc.exit_code in (2, 3) and "\n" not in str(exc)
         return
     assert loaded is not None
+
+
+@pytest.mark.parametrize("fmt, number", [("dicom", 914), ("dicom", 3552), ("obj", 5346)])
+def test_the_cases_the_full_fuzz_run_found_pass(fmt, number):
+    # seed 0 of `scripts/fuzz.py --cases 100000`: a bit flip in a DICOM file meta's value
+    # representation (pydicom raised NotImplementedError on access), and an OBJ coordinate
+    # beyond float32 (a RuntimeWarning line beside the error)
+    report = _fuzz_module().run(cases=1, workers=1, seed=0, formats=[fmt], timeout=10.0,
+                                memory=2 << 30, only=number)
+    assert report["failure_count"] == 0, report["failures"]
+    assert report["outcomes"] == {"exit-3": 1}

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from stipple.gpu.programs import build_source, expand_includes, program
-from stipple.noise import linear_filter_cdf, noise_levels, trilinear_sample, white_noise
+from stipple.noise import noise_levels, trilinear_sample, white_noise
 
 
 def test_desktop_and_webgl2_preambles():

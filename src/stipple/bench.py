@@ -292,6 +292,8 @@ def run_bench(repeat: int = 15, size: str = "1600x1200",
         "gl_version": caps.version,
         "python": platform.python_version(),
         "cores": os.cpu_count(),
+        # what else the machine was doing: runs at a load above its cores are noisy
+        "load_average_at_start": round(os.getloadavg()[0], 2),
         "size": f"{dims[0]}x{dims[1]}",
         "repeat": repeat,
         "cases_run": list(cases),
@@ -308,4 +310,5 @@ def run_bench(repeat: int = 15, size: str = "1600x1200",
                 else:
                     result = bench_surface(meshes[case](), case, dims, repeat, task)
             report["cases"].append(result)
+    report["load_average_at_end"] = round(os.getloadavg()[0], 2)
     return report

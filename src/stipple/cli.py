@@ -3,7 +3,8 @@ Python API, and maps errors to exit codes.
 
 Exit codes: 0 success; 1 an internal error (a bug: please report it); 2 a usage error (bad flag
 or option value, unknown style); 3 bad input data (missing, unknown format, corrupt, empty or
-degenerate); 4 no usable OpenGL driver; 5 the output cannot be written.
+degenerate, or a header announcing more than the file or memory holds); 4 no usable OpenGL
+driver; 5 the output cannot be written; 130 interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from .style import preset_description, preset_names, style_fields
 from .volume.options import volume_fields
 
 EXIT_CODES_HELP = ("Exit codes: 0 ok, 2 usage error, 3 bad input data, 4 no OpenGL driver, "
-                   "5 cannot write the output, 1 internal error.")
+                   "5 cannot write the output, 130 interrupted, 1 internal error.")
 
 
 def _shown_default(default: Any) -> str:
@@ -106,12 +107,15 @@ class GroupedCommand(click.Command):
 
 
 def _field_options(fields: dict, skip: tuple[str, ...] = (), defaults: dict | None = None,
-                   style_defaults: bool = False):
+                   style_defaults: bool | None = None):
     """click options generated from dataclass fields, so flags and Style never drift apart.
 
     Every option defaults to None, meaning "as the style or preset says"; ``defaults`` names
     the defaults a command shows where they differ from the field's (volumes: --up z);
-    ``style_defaults``: the fields are Style's, whose shown defaults follow --style."""
+    ``style_defaults`` (by default: when the fields are Style's) shows the values of the
+    style the command line names (under a GroupedCommand) or of the default style."""
+    if style_defaults is None:
+        style_defaults = set(fields) <= set(style_fields())
     decorators = []
     for name, f in fields.items():
         if name in skip:
@@ -215,7 +219,7 @@ RENDER_EXAMPLES = """Examples:
 # a folder is refused by load_mesh, as bad input (exit 3), not by click as usage (exit 2)
 @click.argument("mesh", type=click.Path(path_type=Path))
 @_picture_options
-@_field_options(style_fields(), style_defaults=True)
+@_field_options(style_fields())
 @_field_options(camera_fields())
 def render_command(mesh: Path, output: Path, style_name: str | None, dpi: str | None,
                    quiet: bool, max_memory: str | None, **options: Any):
@@ -272,7 +276,7 @@ VOLUME_EXAMPLES = """Examples:
 @click.option("--series", default=None, metavar="UID",
               help="DICOM folders with several series: the SeriesInstanceUID to draw")
 @_field_options(volume_fields())
-@_field_options(style_fields(), skip=("shading", "flat"), style_defaults=True)
+@_field_options(style_fields(), skip=("shading", "flat"))
 @_field_options(camera_fields(), defaults={"up": "z"})
 def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str | None,
                    shape: str | None, dtype: str | None, endian: str, spacing: str | None,

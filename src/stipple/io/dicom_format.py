@@ -119,11 +119,15 @@ def _read_header(path: Path) -> _SliceHeader | None:
     # pydicom reads a file cut short without complaint, up to where it ends; what the cut took
     # away is the only sign: the mandatory file meta, or the image size of an image object.
     meta = getattr(dataset, "file_meta", None)
-    sop_class = None if meta is None else meta.get("MediaStorageSOPClassUID")
+    try:  # elements are converted on first access: a damaged one raises here
+        sop_class = None if meta is None else meta.get("MediaStorageSOPClassUID")
+        sop_name = str(getattr(sop_class, "name", ""))
+    except Exception as exc:
+        raise InputError(f"{path}: corrupt DICOM file meta: {one_line(exc)}") from exc
     if sop_class is None or "TransferSyntaxUID" not in meta:
         raise InputError(f"{path}: corrupt or truncated DICOM file (no file meta information)")
     if "Rows" not in dataset or "Columns" not in dataset:
-        if str(getattr(sop_class, "name", "")).endswith("Image Storage"):
+        if sop_name.endswith("Image Storage"):
             raise InputError(
                 f"{path}: corrupt or truncated DICOM file (an image without Rows/Columns)"
             )

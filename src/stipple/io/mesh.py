@@ -164,7 +164,7 @@ def _to_mesh_data(vertices: np.ndarray, faces: np.ndarray, where: str, flat: boo
     lo, hi = used.min(axis=0), used.max(axis=0)
     with np.errstate(over="ignore", invalid="ignore"):
         extent = float((hi - lo).max())
-    if not math.isfinite(extent) or extent > np.finfo(np.float32).max:
+    if not math.isfinite(extent) or extent > float(np.finfo(np.float32).max):
         raise InputError(f"{where}: vertex coordinates span more than a float can hold "
                          f"({float(np.abs(used).max()):.3g}): corrupt file?")
     if not extent > 0:

@@ -17,7 +17,7 @@ import numpy as np
 
 from stipple.errors import InputError, UsageError
 from stipple.io import formats
-from stipple.io.base import ReadOptions, Volume, one_line  # noqa: F401  (Volume: public here)
+from stipple.io.base import ReadOptions, Volume  # noqa: F401  (Volume: public here)
 
 
 def load_volume(
