@@ -172,6 +172,60 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
     click.echo(str(output))
 
 
+@app.command("view", epilog=EXIT_CODES_HELP)
+@click.argument("model", required=False, type=click.Path(path_type=Path))
+@click.option("--port", default=0, show_default=True, type=click.IntRange(0, 65535),
+              help="port to listen on; 0 picks a free one")
+@click.option("--host", default="127.0.0.1", show_default=True,
+              help="address to listen on; anything but loopback lets other machines see the "
+                   "model")
+@click.option("--no-browser", is_flag=True, help="print the URL without opening a browser")
+@click.option("--shape", default=None, metavar="X,Y,Z", help="raw volumes: voxels along x, y, z")
+@click.option("--dtype", default=None, metavar="TYPE", help="raw volumes: voxel type")
+@click.option("--endian", default="little", show_default=True, metavar="little|big",
+              help="raw volumes: byte order")
+@click.option("--spacing", default=None, metavar="X,Y,Z",
+              help="voxel size in mm (for .npy and raw)")
+@click.option("--series", default=None, metavar="UID",
+              help="DICOM folders with several series: the SeriesInstanceUID to show")
+def view_command(model: Path | None, port: int, host: str, no_browser: bool, shape: str | None,
+                 dtype: str | None, endian: str, spacing: str | None, series: str | None):
+    """Open the interactive viewer in the browser, with MODEL (a mesh or volume in any format
+    `render` and `volume` read) or the built-in bunny. Serves on 127.0.0.1 until Ctrl-C."""
+    import warnings
+
+    from .style import parse_vector
+    from .viewer.scene import is_mesh_path, load_scene
+    from .viewer.server import is_loopback, make_server, serve
+
+    scene = None
+    if model is not None:
+        volume_options = {}
+        if not is_mesh_path(model):
+            volume_options = dict(shape=_shape(shape), dtype=dtype, endian=endian,
+                                  series=series,
+                                  spacing=None if spacing is None
+                                  else parse_vector(spacing, 3, "--spacing"))
+        with warnings.catch_warnings():
+            warnings.simplefilter("always")
+            warnings.showwarning = lambda message, *_args, **_kw: click.echo(
+                f"warning: {message}", err=True)
+            scene = load_scene(model, **volume_options)
+    server = make_server(host, port, scene, model.name if model is not None else None)
+    if not is_loopback(host):
+        click.echo(f"warning: listening on {host}: any machine that reaches it can load the "
+                   "viewer and the model", err=True)
+
+    def ready(url: str) -> None:
+        click.echo(f"stipple viewer at {url} (Ctrl-C to stop)")
+        if not no_browser:
+            import webbrowser
+            webbrowser.open(url)
+
+    serve(server, ready)
+    click.echo("stopped", err=True)
+
+
 @app.command("demo", epilog=EXIT_CODES_HELP)
 @click.option("-o", "--output", "folder", type=click.Path(path_type=Path, file_okay=False),
               default=Path("out"), show_default=True, help="folder for the pictures")

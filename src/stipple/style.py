@@ -66,6 +66,8 @@ def parse_number(kind: type, lo: float | None = None, hi: float | None = None,
         if hi is not None and number > hi:
             raise UsageError(f"{what} must be <= {hi:g}, got {value}")
         return number
+    # what the bounds are, for a description of the fields (the viewer's panel)
+    parse.kind, parse.lo, parse.hi, parse.lo_open = kind.__name__, lo, hi, lo_open
     return parse
 
 

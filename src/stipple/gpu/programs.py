@@ -60,19 +60,57 @@ def expand_includes(name: str) -> str:
     return expand(name)
 
 
-def build_source(name: str, stage: str, target: str = "desktop",
-                 defines: Mapping[str, object] | None = None) -> str:
-    """Complete source of one stage: preamble, stage and option defines, then the body."""
+def source_head(stage: str, target: str = "desktop") -> str:
+    """What comes before the option defines: the target's preamble and the stage define."""
     if stage not in STAGES:
         raise ValueError(f"unknown shader stage {stage!r}")
-    lines = [PREAMBLES[target], f"#define {STAGES[stage]} 1\n"]
+    return PREAMBLES[target] + f"#define {STAGES[stage]} 1\n"
+
+
+def define_lines(defines: Mapping[str, object] | None) -> str:
+    """``#define`` lines for the options, sorted by name; False and None leave a name undefined,
+    True defines it as 1."""
+    lines = []
     for key, value in sorted((defines or {}).items()):
         if value is False or value is None:
             continue
         lines.append(f"#define {key} {1 if value is True else value}\n")
-    lines.append("#line 1\n")
-    lines.append(expand_includes(name))
     return "".join(lines)
+
+
+BODY_START = "#line 1\n"
+
+
+def build_source(name: str, stage: str, target: str = "desktop",
+                 defines: Mapping[str, object] | None = None) -> str:
+    """Complete source of one stage: preamble, stage and option defines, then the body."""
+    return source_head(stage, target) + define_lines(defines) + BODY_START + expand_includes(name)
+
+
+def program_names() -> list[str]:
+    """Every shader file that is a program (not a library under ``lib/``), as ``dir/file.glsl``."""
+    root = resources.files("stipple").joinpath("shaders")
+    names = []
+    for folder in sorted(root.iterdir(), key=lambda p: p.name):
+        if folder.is_dir() and folder.name != "lib":
+            names += [f"{folder.name}/{f.name}" for f in sorted(folder.iterdir(),
+                                                                 key=lambda p: p.name)
+                      if f.name.endswith(".glsl")]
+    return names
+
+
+def emit_all(target: str = "webgl2") -> dict:
+    """Every program's stages for ``target``, resolved: a stage's complete source is ``head``,
+    then the option defines as ``define_lines`` writes them, then ``body``. The viewer's build
+    writes this once, so the browser compiles exactly what ``build_source`` gives."""
+    return {
+        "target": target,
+        "body_start": BODY_START,
+        "programs": {name: {stage: {"head": source_head(stage, target),
+                                    "body": BODY_START + expand_includes(name)}
+                            for stage in STAGES}
+                     for name in program_names()},
+    }
 
 
 _programs: dict = {}
@@ -108,14 +146,27 @@ def set_uniforms(prog, values: Mapping[str, object]) -> None:
 
 def _main() -> None:
     import argparse
+    import json
+    from pathlib import Path
 
     parser = argparse.ArgumentParser(description="Print a stipple shader as a target compiles it.")
-    parser.add_argument("name", help="file under stipple/shaders, e.g. surface/surface.glsl")
+    parser.add_argument("name", nargs="?",
+                        help="file under stipple/shaders, e.g. surface/surface.glsl")
     parser.add_argument("--target", choices=sorted(PREAMBLES), default="webgl2")
     parser.add_argument("--stage", choices=sorted(STAGES), default="fragment")
     parser.add_argument("-D", dest="defines", action="append", default=[],
                         help="NAME or NAME=VALUE, repeatable")
+    parser.add_argument("--emit-all", metavar="DIR", type=Path,
+                        help="write every program, resolved for --target, to DIR/shaders.json")
     args = parser.parse_args()
+    if args.emit_all is not None:
+        args.emit_all.mkdir(parents=True, exist_ok=True)
+        path = args.emit_all / "shaders.json"
+        path.write_text(json.dumps(emit_all(args.target), indent=1) + "\n", encoding="utf-8")
+        print(path)
+        return
+    if args.name is None:
+        parser.error("give a shader file, or --emit-all DIR")
     defines = dict((d.split("=", 1) + ["1"])[:2] for d in args.defines)
     print(build_source(args.name, args.stage, args.target, defines), end="")
 
