@@ -7,11 +7,11 @@ import { fitDistance, frame, viewDirection, type CameraParams, type Framing, typ
 import { loadFile, InputError, suffixOf } from "./loaders";
 import { noiseTextures, setNoiseFilter, type NoiseTextures } from "./noise";
 import { GeneratedFolder } from "./panel";
-import { flatMesh, meshGeometry, SurfacePass } from "./passes/surface";
+import { flatMesh, meshGeometry, SurfacePass, ViewOrder } from "./passes/surface";
 import { VolumePass } from "./passes/volume";
 import { download, encodePng } from "./png";
 import { Pipeline, type ScenePass } from "./renderer";
-import { decodeScene, type SceneData } from "./scene";
+import { decodeScene, type MeshData, type SceneData } from "./scene";
 import {
   checkValue, defaults, lengthToPixels, parseStyleFile, schema, styleToJson, styleToToml,
   type Style, type Value,
@@ -22,12 +22,30 @@ import {
   VolumeField, type VolumeOptions,
 } from "./volume";
 
+interface MeshBuffers {
+  geometry: THREE.BufferGeometry;
+  order: ViewOrder;
+}
+
 interface LoadedScene {
   data: SceneData;
-  // meshes: the geometry, smooth and flat (made on first use); volumes: the prepared field
-  geometry?: THREE.BufferGeometry;
-  flatGeometry?: THREE.BufferGeometry;
+  // meshes: the geometry, smooth and flat (made on first use), and the box around the mesh
+  smooth?: MeshBuffers;
+  flat?: MeshBuffers;
+  bounds?: [number[], number[]];
+  // volumes: the prepared field, and the framing of the current volume options
   field?: VolumeField;
+  volumeFrame?: { key: string; value: ReturnType<typeof volumeFrameOf> };
+}
+
+function meshBuffers(mesh: MeshData): MeshBuffers {
+  const geometry = meshGeometry(mesh);
+  return { geometry, order: new ViewOrder(geometry, mesh.positions, mesh.indices) };
+}
+
+function volumeFrameOf(field: VolumeField, options: VolumeOptions) {
+  const mapping = resolveMapping(options, field);
+  return { mapping, ...drawnExtent(field, mapping) };
 }
 
 type VolumeState = Omit<VolumeOptions, "ranges"> & { ranges: string[] };
@@ -46,8 +64,10 @@ export class Viewer {
   preset = "stipple";
   served = false;
   scene: LoadedScene | null = null;
-  message = "";
+  message = "";  // what went wrong, shown until the next success
+  notice = "";   // information for the user (the camera's flags)
   warnings: string[] = [];
+  filesOpened = 0; // files taken in, read or refused
   private fixedSize: [number, number] | null = null;
   private pipeline: Pipeline | null = null;
   private pipelineKey = "";
@@ -55,10 +75,13 @@ export class Viewer {
   private scenePassKey = "";
   private noise: NoiseTextures | null = null;
   private dirty = true;
+  private drawing = false;
+  private drawFailed = false;
   private drawn = 0;
   private readonly orbitCamera = new THREE.PerspectiveCamera();
   private readonly orbit: OrbitControls;
   private syncingOrbit = false;
+  gui: GUI | null = null;
   private folders: GeneratedFolder[] = [];
   private volumeFolder: GeneratedFolder | null = null;
   private listeners: (() => void)[] = [];
@@ -66,6 +89,8 @@ export class Viewer {
   constructor(readonly canvas: HTMLCanvasElement) {
     this.renderer = new THREE.WebGLRenderer({
       canvas, antialias: false, alpha: false, depth: false, stencil: false,
+      // clears are not premultiplied: paper is (1, 1, 1, 0), as in passes/gbuffer.py
+      premultipliedAlpha: false,
       preserveDrawingBuffer: true, powerPreference: "high-performance",
     });
     this.renderer.autoClear = false;
@@ -250,12 +275,21 @@ export class Viewer {
   setScene(data: SceneData): void {
     const old = this.scene;
     const scene: LoadedScene = { data };
-    if (data.kind === "mesh") scene.geometry = meshGeometry(data);
-    else scene.field = new VolumeField(data);
+    if (data.kind === "mesh") {
+      scene.smooth = meshBuffers(data);
+      const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+      for (let i = 0; i < data.positions.length; i++) {
+        lo[i % 3] = Math.min(lo[i % 3], data.positions[i]);
+        hi[i % 3] = Math.max(hi[i % 3], data.positions[i]);
+      }
+      scene.bounds = [lo, hi];
+    } else {
+      scene.field = new VolumeField(data);
+    }
     this.scene = scene;
     this.disposeScenePass();
-    old?.geometry?.dispose();
-    old?.flatGeometry?.dispose();
+    old?.smooth?.geometry.dispose();
+    old?.flat?.geometry.dispose();
     // scans are drawn in their LPS frame, z up, as `stipple volume` draws them
     const up = data.kind === "volume" ? "z" : "y";
     this.camera = { ...this.camera, up };
@@ -278,6 +312,8 @@ export class Viewer {
       this.setMessage(error instanceof InputError ? error.message
         : `error: ${(error as Error).message ?? error}`);
       throw error;
+    } finally {
+      this.filesOpened++;
     }
   }
 
@@ -287,9 +323,12 @@ export class Viewer {
   }
 
   private volumeFrame() {
-    const field = this.scene!.field!;
-    const mapping = resolveMapping(this.volumeOptions(), field);
-    return { mapping, ...drawnExtent(field, mapping) };
+    const scene = this.scene!;
+    const key = JSON.stringify(this.volume);
+    if (scene.volumeFrame?.key !== key) {
+      scene.volumeFrame = { key, value: volumeFrameOf(scene.field!, this.volumeOptions()) };
+    }
+    return scene.volumeFrame.value;
   }
 
   private disposeScenePass(): void {
@@ -310,21 +349,16 @@ export class Viewer {
     if (data.kind === "mesh") {
       if (key !== this.scenePassKey) {
         this.scenePass?.dispose();
-        let geometry = scene.geometry!;
-        if (this.style.flat) geometry = scene.flatGeometry ??= meshGeometry(flatMesh(data));
-        this.scenePass = new SurfacePass(geometry, this.style);
+        const buffers = this.style.flat ? (scene.flat ??= meshBuffers(flatMesh(data))) : scene.smooth!;
+        this.scenePass = new SurfacePass(buffers.geometry, this.style, buffers.order);
         this.scenePassKey = key;
       }
-      const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
-      for (let i = 0; i < data.positions.length; i++) {
-        lo[i % 3] = Math.min(lo[i % 3], data.positions[i]);
-        hi[i % 3] = Math.max(hi[i % 3], data.positions[i]);
-      }
-      return { pass: this.scenePass!, centre: data.centre, radius: data.radius, bounds: [lo, hi] };
+      return { pass: this.scenePass!, centre: data.centre, radius: data.radius, bounds: scene.bounds! };
     }
     const field = scene.field!;
     const { mapping, box, centre, radius } = this.volumeFrame();
     if (key !== this.scenePassKey) {
+      scene.bounds = undefined;
       this.scenePass?.dispose();
       const options = this.volumeOptions();
       this.warnings = mapping.warnings;
@@ -336,14 +370,16 @@ export class Viewer {
       });
       this.scenePassKey = key;
     }
-    const corners = [0, 1, 2, 3, 4, 5, 6, 7].map((o) => [0, 1, 2].map((a) => box[(o >> a) & 1][a]));
-    const points = corners.map((c) => {
-      const m = field.data.texToObject;
-      return [0, 1, 2].map((r) => m[r * 4] * c[0] + m[r * 4 + 1] * c[1] + m[r * 4 + 2] * c[2] + m[r * 4 + 3]);
-    });
-    const lo = [0, 1, 2].map((a) => Math.min(...points.map((p) => p[a])));
-    const hi = [0, 1, 2].map((a) => Math.max(...points.map((p) => p[a])));
-    return { pass: this.scenePass!, centre, radius, bounds: [lo, hi] };
+    if (!scene.bounds) { // the object-space box around the proxy box: post passes' scissor
+      const corners = [0, 1, 2, 3, 4, 5, 6, 7].map((o) => [0, 1, 2].map((a) => box[(o >> a) & 1][a]));
+      const points = corners.map((c) => {
+        const m = field.data.texToObject;
+        return [0, 1, 2].map((r) => m[r * 4] * c[0] + m[r * 4 + 1] * c[1] + m[r * 4 + 2] * c[2] + m[r * 4 + 3]);
+      });
+      scene.bounds = [[0, 1, 2].map((a) => Math.min(...points.map((p) => p[a]))),
+                      [0, 1, 2].map((a) => Math.max(...points.map((p) => p[a])))];
+    }
+    return { pass: this.scenePass!, centre, radius, bounds: scene.bounds };
   }
 
   // -- drawing --------------------------------------------------------------------------
@@ -387,6 +423,10 @@ export class Viewer {
     pipeline.present(this.renderer);
     this.timer.end();
     this.drawn++;
+    if (this.drawFailed) { // what stopped the last frame (noise not at hand, msaa) is gone
+      this.drawFailed = false;
+      this.setMessage("");
+    }
     for (const listener of this.listeners) listener();
   }
 
@@ -398,8 +438,10 @@ export class Viewer {
   start(): void {
     const loop = () => {
       this.timer.poll();
-      if (this.dirty && this.scene) {
-        this.draw().then(() => this.setMessageIf(""), (error) => {
+      if (this.dirty && this.scene && !this.drawing) {
+        this.drawing = true;
+        this.draw().finally(() => { this.drawing = false; }).catch((error) => {
+          this.drawFailed = true;
           this.setMessage(String(error?.message ?? error));
         });
       }
@@ -407,10 +449,6 @@ export class Viewer {
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
-  }
-
-  private setMessageIf(text: string): void {
-    if (this.message.startsWith("noise") || this.message.includes("msaa")) this.setMessage(text);
   }
 
   // The picture at the view's size or at a larger one, drawn off screen at that size.
@@ -437,6 +475,7 @@ export class Viewer {
 
   buildPanel(container?: HTMLElement): GUI {
     const gui = new GUI({ title: "stipple", container, width: 300 });
+    this.gui = gui;
     const report = (error: unknown) => this.setMessage(String((error as Error)?.message ?? error));
     const actions = {
       open: () => (document.getElementById("file-input") as HTMLInputElement).click(),
@@ -452,7 +491,8 @@ export class Viewer {
       copyFlags: () => {
         const text = this.cameraFlags();
         navigator.clipboard?.writeText(text).catch(() => undefined);
-        this.setMessage(`camera: ${text}${this.panned ? "  (the pan has no flag: double-click to reset it)" : ""}`);
+        this.notice = `${text}${this.panned ? "  (the pan has no flag: double-click the view to reset it)" : ""}`;
+        for (const listener of this.listeners) listener();
       },
       reset: () => this.resetView(),
       preset: this.preset,

@@ -28,6 +28,7 @@ async function main(): Promise<void> {
   const status = document.getElementById("status")!;
   const message = document.getElementById("message")!;
   const readout = document.getElementById("readout")!;
+  const notice = document.getElementById("notice")!;
   const viewer = new Viewer(canvas);
   const config = await serverConfig();
   viewer.served = config.server;
@@ -42,6 +43,8 @@ async function main(): Promise<void> {
       + (viewer.warnings.length ? ` · ${viewer.warnings.join("; ")}` : "");
     message.hidden = viewer.message === "";
     message.textContent = viewer.message;
+    notice.hidden = viewer.notice === "";
+    notice.textContent = viewer.notice;
     const ms = viewer.timer.median();
     readout.textContent = ms === null ? "" : `${ms.toFixed(1)} ms a frame (${viewer.timer.kind})`;
   };
@@ -86,26 +89,32 @@ async function main(): Promise<void> {
       });
     },
     async read(size?: [number, number]) {
-      const picture = await viewer.capture(size);
+      const picture = await viewer.capture(size ?? undefined);
       return { width: picture.width, height: picture.height, rgba: toBase64(picture.rgba) };
     },
     async png(size?: [number, number]) {
-      const blob = await viewer.exportPng(size);
+      const blob = await viewer.exportPng(size ?? undefined);
       return toBase64(new Uint8Array(await blob.arrayBuffer()));
     },
-    // median wall-clock frame time over ``frames`` frames, each waited for (a one-pixel read)
+    // ``frames`` frames, each waited for (a one-pixel read): their wall-clock times, and the
+    // median of their GPU timer queries where the browser has them
     async timeFrames(frames: number) {
       await viewer.draw();
-      const times: number[] = [];
+      viewer.timer.reset();
+      const wall: number[] = [];
       for (let i = 0; i < frames; i++) {
         viewer.changed();
         const start = performance.now();
         await viewer.draw();
         const pixel = new Uint8Array(4);
         viewer.gl.readPixels(0, 0, 1, 1, viewer.gl.RGBA, viewer.gl.UNSIGNED_BYTE, pixel);
-        times.push(performance.now() - start);
+        wall.push(performance.now() - start);
       }
-      return times;
+      for (let wait = 0; viewer.timer.waiting && wait < 100; wait++) {
+        await new Promise((resolve) => setTimeout(resolve, 10));
+        viewer.timer.poll();
+      }
+      return { wall, gpu: viewer.timer.count ? viewer.timer.median() : null };
     },
     supersampling: () => Pipeline.supersampling(viewer.style),
   };

@@ -30,9 +30,10 @@ export function shaderSource(name: string, stage: Stage, defines: Defines = {}):
   return program[stage].head + defineLines(defines) + program[stage].body;
 }
 
-// three.js writes the version line itself for glslVersion GLSL3 and injects nothing else into
-// a RawShaderMaterial: hand it the source without its first line, so what the driver compiles
-// is byte for byte the source above.
+// three.js writes the version line itself for glslVersion GLSL3, and into a RawShaderMaterial
+// nothing else but two defines that name the program (SHADER_TYPE, SHADER_NAME): hand it the
+// source without its first line, so that beside those two lines the driver compiles the source
+// above byte for byte (tests/test_viewer.py compares it with Python's build_source).
 const VERSION_LINE = `#version ${THREE.GLSL3}\n`;
 
 function withoutVersion(source: string): string {

@@ -55,6 +55,13 @@ export class FrameTimer {
 
   get waiting(): boolean { return this.pending.length > 0; }
 
+  // forget the frames so far (a new style: its frames are timed on their own)
+  reset(): void {
+    this.recent.length = 0;
+  }
+
+  get count(): number { return this.recent.length; }
+
   // median of the recent frames, in milliseconds
   median(): number | null {
     if (!this.recent.length) return null;

@@ -13,7 +13,8 @@ export function meshGeometry(mesh: MeshData): THREE.BufferGeometry {
   const geometry = new THREE.BufferGeometry();
   geometry.setAttribute("a_position", new THREE.BufferAttribute(mesh.positions, 3));
   geometry.setAttribute("a_normal", new THREE.BufferAttribute(mesh.normals, 3));
-  geometry.setIndex(new THREE.BufferAttribute(mesh.indices, 1));
+  // a copy: the view order rewrites it
+  geometry.setIndex(new THREE.BufferAttribute(Uint32Array.from(mesh.indices), 1));
   return geometry;
 }
 
@@ -41,12 +42,72 @@ export function flatMesh(mesh: MeshData): MeshData {
   return { ...mesh, positions, normals, indices };
 }
 
+export const DEPTH_LAYERS = 32;
+
+// surface_pass.py front_to_back: triangles nearest first for one view, in DEPTH_LAYERS slabs of
+// depth, the file's order kept within a slab; early depth testing then shades a covered pixel
+// about once. Returns the indices in their new order.
+export function frontToBack(positions: Float32Array, indices: Uint32Array, modelView: number[])
+    : Uint32Array {
+  const count = indices.length / 3;
+  const depth = new Float32Array(count);
+  const [a, b, c, d] = [modelView[8], modelView[9], modelView[10], modelView[11]];
+  let lo = Infinity, hi = -Infinity;
+  for (let t = 0; t < count; t++) {
+    let z = 0;
+    for (let k = 0; k < 3; k++) {
+      const i = indices[t * 3 + k] * 3;
+      z += a * positions[i] + b * positions[i + 1] + c * positions[i + 2];
+    }
+    depth[t] = -(z / 3 + d);
+    lo = Math.min(lo, depth[t]);
+    hi = Math.max(hi, depth[t]);
+  }
+  const span = hi - lo || 1;
+  const layer = new Uint8Array(count);
+  const starts = new Uint32Array(DEPTH_LAYERS + 1);
+  for (let t = 0; t < count; t++) {
+    layer[t] = Math.min(Math.floor(((depth[t] - lo) / span) * DEPTH_LAYERS), DEPTH_LAYERS - 1);
+    starts[layer[t] + 1]++;
+  }
+  for (let l = 0; l < DEPTH_LAYERS; l++) starts[l + 1] += starts[l];
+  const out = new Uint32Array(indices.length);
+  for (let t = 0; t < count; t++) {
+    const at = starts[layer[t]]++ * 3;
+    out[at] = indices[t * 3]; out[at + 1] = indices[t * 3 + 1]; out[at + 2] = indices[t * 3 + 2];
+  }
+  return out;
+}
+
+// The index buffer reordered for the view when it has turned by more than a few degrees since
+// the last order was made (the order only saves work; any order draws the same picture).
+export class ViewOrder {
+  private direction: number[] | null = null;
+
+  constructor(private readonly geometry: THREE.BufferGeometry, private readonly positions: Float32Array,
+              private readonly indices: Uint32Array) {}
+
+  update(modelView: number[]): void {
+    const direction = [modelView[8], modelView[9], modelView[10]];
+    if (this.direction) {
+      const cos = direction[0] * this.direction[0] + direction[1] * this.direction[1]
+        + direction[2] * this.direction[2];
+      if (cos > Math.cos((5 * Math.PI) / 180)) return;
+    }
+    this.direction = direction;
+    const index = this.geometry.getIndex()!;
+    (index.array as Uint32Array).set(frontToBack(this.positions, this.indices, modelView));
+    index.needsUpdate = true;
+  }
+}
+
 export class SurfacePass {
   static readonly shader = "surface/surface.glsl";
   readonly writesViewDepth = true; // the normal target's alpha holds -z_camera
   private readonly drawable: Drawable;
 
-  constructor(geometry: THREE.BufferGeometry, private readonly style: Style) {
+  constructor(geometry: THREE.BufferGeometry, private readonly style: Style,
+              private readonly order: ViewOrder | null = null) {
     const material = makeMaterial(SurfacePass.shader, styleDefines(style),
                                   { depthTest: true, depthWrite: true, side: THREE.DoubleSide });
     this.drawable = new Drawable(geometry, material);
@@ -57,6 +118,7 @@ export class SurfacePass {
   render(renderer: THREE.WebGLRenderer, target: GBuffer, framing: Framing, noiseScale: number,
          noise: NoiseTextures): void {
     target.clear(renderer);
+    this.order?.update(framing.modelView);
     const normalMatrix = transpose3(invert3(upper3(framing.modelView)));
     setUniforms(this.material, {
       u_model_view: mat4(framing.modelView),

@@ -1,0 +1,156 @@
+"""Frame times of the viewer in headless Chromium: ``python benchmarks/viewer_frames.py``.
+
+The built-in bunny at 1280x720 (``--size``), served by ``stipple view``, drawn by the page in
+each mode; modes are interleaved (a few frames of each, round after round) so that a machine
+getting slower or faster affects all alike. A frame is every pass of the page up to a one-pixel
+read that waits for the GPU (the wall clock); beside it, the page's GPU timer query
+(EXT_disjoint_timer_query_webgl2) where the browser offers one. Prints JSON (medians, spreads,
+frames per second, ratios to plain shading); ``-o`` also writes it to a file; ``--readme`` puts
+the table generated from a JSON file into README.md, between its viewer-bench markers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))
+
+# mode -> Style fields set on top of the default style
+MODES = {
+    "plain": {"tone": "plain"},
+    "stipple": {},
+    "silhouettes": {"silhouettes": True},
+    "analytic": {"aa": "analytic"},
+    "tangent:8": {"aa": "tangent:8"},
+    "ssaa:2": {"aa": "ssaa:2"},
+    # every per-pixel feature at once that keeps one G-buffer the output's size
+    "everything": {"silhouettes": True, "aa": "tangent:8", "noise_filter": "linear",
+                   "lighting": "gamma", "gamma": 2.0},
+}
+TARGET_FPS = 15
+
+
+def summarize(ms: list[float]) -> dict:
+    ms = sorted(ms)
+    q = statistics.quantiles(ms, n=4)
+    median = statistics.median(ms)
+    return {"median_ms": round(median, 2), "iqr_ms": round(q[2] - q[0], 2),
+            "fps": round(1000.0 / median, 1), "n": len(ms)}
+
+
+def run(size: tuple[int, int], rounds: int, frames: int) -> dict:
+    from viewer_browser import ViewerPage, chromium, stipple_view
+
+    wall = {mode: [] for mode in MODES}
+    gpu = {mode: [] for mode in MODES}
+    with stipple_view() as (_process, url), chromium(viewport=size) as context:
+        page = ViewerPage(context, url, size)
+        renderer = page.js("""() => {
+            const gl = window.stipple.viewer.gl;
+            const info = gl.getExtension('WEBGL_debug_renderer_info');
+            return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+        }""")
+        browser = context.browser.version if context.browser else ""
+        timer = page.js("() => window.stipple.viewer.timer.kind")
+        for mode in MODES:  # warm-up: compile every variant, make every target
+            apply(page, mode)
+            page.js("n => window.stipple.timeFrames(n)", 2)
+        for _ in range(rounds):
+            for mode in MODES:
+                apply(page, mode)
+                page.js("n => window.stipple.timeFrames(n)", 1)  # a new pipeline's first frame
+                times = page.js("n => window.stipple.timeFrames(n)", frames)
+                wall[mode] += times["wall"]
+                if times["gpu"] is not None:
+                    gpu[mode].append(times["gpu"])
+        errors = page.errors
+    report_modes = {}
+    plain = statistics.median(wall["plain"])
+    for mode in MODES:
+        entry = summarize(wall[mode])
+        entry["ratio_to_plain"] = round(statistics.median(wall[mode]) / plain, 3)
+        if gpu[mode]:
+            entry["gpu_timer_median_ms"] = round(statistics.median(gpu[mode]), 2)
+        entry["style"] = MODES[mode]
+        report_modes[mode] = entry
+    everything = report_modes["everything"]["fps"]
+    return {
+        "case": "built-in bunny (75,408 triangles), default framing",
+        "size": f"{size[0]}x{size[1]}",
+        "rounds": rounds, "frames_per_round": frames,
+        "browser": f"Chromium {browser}".strip(), "renderer": renderer, "timer": timer,
+        "cpus": os.cpu_count(), "machine": platform.machine(),
+        "modes": report_modes,
+        "target": {"everything_fps_at_least": TARGET_FPS, "met": everything >= TARGET_FPS},
+        "console_errors": errors,
+    }
+
+
+def apply(page, mode: str) -> None:
+    page.js("() => window.stipple.viewer.applyPreset('stipple')")
+    page.set_style(**MODES[mode])
+
+
+# -- the README's table, generated from a result file ----------------------------------------
+
+START, END = "<!-- viewer-bench:start -->", "<!-- viewer-bench:end -->"
+
+
+def table(report: dict) -> str:
+    lines = [
+        f"Measured with `python benchmarks/viewer_frames.py -o docs/viewer-bench.json` "
+        f"(`make bench-viewer`): {report['case']} at {report['size']}, {report['browser']}, "
+        f"headless, WebGL2 on {report['renderer']}, {report['cpus']} cores; "
+        f"{report['rounds']} interleaved rounds of {report['frames_per_round']} frames per mode, "
+        "each frame waited for.",
+        "",
+        "| mode | median ms (IQR) | frames per second | ratio to plain |",
+        "| --- | --- | --- | --- |",
+    ]
+    for mode, entry in report["modes"].items():
+        lines.append(f"| `{mode}` | {entry['median_ms']:.1f} ({entry['iqr_ms']:.1f}) | "
+                     f"{entry['fps']:.1f} | {entry['ratio_to_plain']:.2f} |")
+    met = "met" if report["target"]["met"] else "not met"
+    lines += ["", f"Target: at least {report['target']['everything_fps_at_least']} frames per "
+              f"second with everything on ({met} in this run: "
+              f"{report['modes']['everything']['fps']:.1f})."]
+    return "\n".join(lines)
+
+
+def update_readme(report_path: Path, readme: Path = ROOT / "README.md") -> None:
+    report = json.loads(report_path.read_text())
+    text = readme.read_text()
+    start, end = text.index(START) + len(START), text.index(END)
+    readme.write_text(text[:start] + "\n" + table(report) + "\n" + text[end:])
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", default="1280x720")
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--frames", type=int, default=5)
+    parser.add_argument("-o", "--output", type=Path)
+    parser.add_argument("--readme", type=Path, metavar="JSON",
+                        help="only write the table from this result file into README.md")
+    args = parser.parse_args()
+    if args.readme is not None:
+        update_readme(args.readme)
+        return 0
+    width, height = (int(v) for v in args.size.lower().split("x"))
+    report = run((width, height), args.rounds, args.frames)
+    text = json.dumps(report, indent=2)
+    if args.output is not None:
+        args.output.write_text(text + "\n")
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
