@@ -531,3 +531,43 @@ def test_the_built_page_works_static_on_the_built_in_bunny(browser, static_url):
     unexpected = [e for e in page.errors if "404" not in e and "Failed to load" not in e]
     assert unexpected == []
     page.page.close()
+
+
+def controller(page: ViewerPage, name: str):
+    """The panel's control of the field shown as ``name``."""
+    import re
+
+    label = page.page.locator(".lil-name", has_text=re.compile(f"^{re.escape(name)}$"))
+    return page.page.locator(".lil-controller", has=label).first
+
+
+def test_the_panel_itself_drives_the_style_and_the_picture(page):
+    controller(page, "preset").locator("select").select_option("pen-ink")
+    page.wait_drawn()
+    style = page.js("() => window.stipple.viewer.style")
+    assert style["gamma"] == 2.7 and style["silhouettes"] is True and style["dot_size"] == 1.0
+    with_lines, coverage = page.picture()
+    controller(page, "silhouettes").locator("input").uncheck()
+    page.wait_drawn()
+    assert page.js("() => window.stipple.viewer.style.silhouettes") is False
+    without_lines, _ = page.picture()
+    assert (with_lines[outline(coverage)] < 128).mean() > (
+        without_lines[outline(coverage)] < 128).mean() + 0.2
+    gamma = controller(page, "gamma").locator("input").last
+    gamma.fill("5")
+    gamma.press("Enter")
+    page.wait_drawn()
+    assert page.js("() => window.stipple.viewer.style.gamma") == 5
+    assert ink_fraction(*page.picture()) > ink_fraction(without_lines, coverage) + 0.05
+    assert page.js("() => window.stipple.viewer.preset") == "(custom)"
+
+
+def test_a_mode_the_browser_cannot_draw_is_refused_and_the_view_kept(page):
+    before, _ = page.picture()
+    page.set_style(aa="msaa:4")
+    page.page.wait_for_function("window.stipple.viewer.message.includes('msaa')", timeout=30_000)
+    assert "ssaa" in page.message  # what to use instead
+    page.set_style(aa="ssaa:2")
+    page.wait_drawn()
+    page.page.wait_for_function("window.stipple.viewer.message === ''", timeout=30_000)
+    assert page.picture()[0].shape == before.shape
