@@ -374,11 +374,13 @@ def test_export_at_a_larger_size_is_drawn_at_that_size(page):
 
 # -- stipple view --------------------------------------------------------------------------------
 
-def get(url: str, path: str) -> tuple[int, bytes]:
+def get(url: str, path: str, host: str | None = None) -> tuple[int, bytes]:
     """A GET with the path sent exactly as given (no client-side normalisation)."""
-    host, port = url.split("//", 1)[1].rstrip("/").rsplit(":", 1)
-    connection = http.client.HTTPConnection(host, int(port), timeout=30)
-    connection.putrequest("GET", path, skip_accept_encoding=True)
+    address, port = url.split("//", 1)[1].rstrip("/").rsplit(":", 1)
+    connection = http.client.HTTPConnection(address, int(port), timeout=30)
+    connection.putrequest("GET", path, skip_accept_encoding=True, skip_host=host is not None)
+    if host is not None:
+        connection.putheader("Host", host)
     connection.endheaders()
     response = connection.getresponse()
     body = response.read()
@@ -406,6 +408,8 @@ def test_stipple_view_serves_the_model_and_nothing_else(bunny_ply, browser):
             assert b"root:" not in body and b"not for the web" not in body
         port = int(url.rstrip("/").rsplit(":", 1)[1])
         assert listening_addresses(port) == {"127.0.0.1"}
+        assert get(url, "/index.html", host=f"evil.example:{port}")[0] == 403  # DNS rebinding
+        assert get(url, "/index.html", host=f"localhost:{port}")[0] == 200
         page = ViewerPage(browser, url, SIZE)
         assert page.js("() => window.stipple.viewer.scene.data.name") == "bunny.ply"
         assert page.errors == []

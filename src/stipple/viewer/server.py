@@ -65,6 +65,11 @@ class ViewerServer(ThreadingHTTPServer):
                  scene: bytes | None, scene_name: str | None):
         self.files, self.scene, self.scene_name = files, scene, scene_name
         super().__init__(address, ViewerRequestHandler)
+        port = self.server_address[1]
+        # On loopback, only requests that name this machine by a loopback name are answered:
+        # a page elsewhere that points its own host name at 127.0.0.1 (DNS rebinding) gets 403.
+        self.allowed_hosts = None if not is_loopback(address[0]) else {
+            f"{name}:{port}" for name in ("127.0.0.1", "localhost", "[::1]")}
 
     @property
     def url(self) -> str:
@@ -106,6 +111,10 @@ class ViewerRequestHandler(BaseHTTPRequestHandler):
         # or joined to a folder, so /../, %2e%2e and absolute paths simply match nothing.
         path = self.path.split("?", 1)[0].split("#", 1)[0]
         server = self.server
+        host = (self.headers.get("Host") or "").lower()
+        if server.allowed_hosts is not None and host not in server.allowed_hosts:
+            self._send(HTTPStatus.FORBIDDEN, b"forbidden\n", "text/plain; charset=utf-8", head)
+            return
         if path == "/api/config.json":
             config = {"server": True, "scene": "api/scene.stpl" if server.scene else None,
                       "name": server.scene_name}

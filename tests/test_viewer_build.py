@@ -1,0 +1,65 @@
+"""What Python writes for the viewer's build: every program resolved, every field described,
+scene buffers the page can map without copying."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import stipple
+from stipple.gpu.programs import build_source
+from stipple.viewer.scene import decode, encode, encode_mesh
+from stipple.viewer.schema import viewer_schema
+
+SHADERS = Path(stipple.__file__).parent / "shaders"
+
+
+def test_emit_all_writes_every_program_file_resolved_for_webgl2(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "stipple.gpu.programs", "--emit-all",
+                             str(tmp_path)], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    emitted = json.loads((tmp_path / "shaders.json").read_text())["programs"]
+    on_disk = {f"{p.parent.name}/{p.name}" for p in SHADERS.glob("*/*.glsl")
+               if p.parent.name != "lib"}
+    assert set(emitted) == on_disk  # a new shader folder or file is emitted without a list
+    for name, stages in emitted.items():
+        for stage, parts in stages.items():
+            source = parts["head"] + parts["body"]
+            assert source == build_source(name, stage, "webgl2")
+            assert source.startswith("#version 300 es\n")
+            assert '#include' not in source
+
+
+def test_every_style_field_gets_a_real_control():
+    schema = viewer_schema()
+    described = {f["name"]: f for f in schema["style"]}
+    assert set(described) == set(stipple.Style().to_dict()) | {"noise_scale"}
+    assert all(f["kind"] != "text" for f in described.values())
+    assert described["tone"]["choices"] == ["stipple", "three-tone", "plain"]
+    assert described["gamma"]["min"] == 0.0 and described["gamma"]["min_open"]
+    assert "msaa:4" in described["aa"]["choices"] and "tangent:8" in described["aa"]["choices"]
+    assert {f["kind"] for f in schema["volume"]} >= {"span", "list", "choice"}
+    # every preset's switches are in the table the page looks them up in
+    keys, table = schema["defines"]["keys"], schema["defines"]["table"]
+    for preset in schema["presets"].values():
+        style = {**stipple.Style().to_dict(), **preset["style"]}
+        assert "|".join(str(style[k]) for k in keys) in table
+
+
+def test_scene_buffers_keep_arrays_aligned_for_typed_views():
+    arrays = {"a": np.arange(3, dtype=np.uint8), "b": np.arange(5, dtype=np.float32),
+              "c": np.arange(7, dtype=np.uint16)}
+    buffer = encode({"kind": "test"}, arrays)
+    header_length = int.from_bytes(buffer[4:8], "little")
+    assert header_length % 8 == 0
+    header = json.loads(buffer[8:8 + header_length])
+    assert all(entry["offset"] % 8 == 0 for entry in header["arrays"].values())
+    _, decoded = decode(buffer)
+    assert all(np.array_equal(decoded[k], v) for k, v in arrays.items())
+    mesh = stipple.load_mesh(([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]]))
+    header, decoded = decode(encode_mesh(mesh, "triangle"))
+    assert header["kind"] == "mesh" and decoded["indices"].tolist() == [[0, 1, 2]]
