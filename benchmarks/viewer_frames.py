@@ -45,11 +45,41 @@ def summarize(ms: list[float]) -> dict:
             "fps": round(1000.0 / median, 1), "n": len(ms)}
 
 
+def python_renderers(size: tuple[int, int]) -> dict:
+    """The Python renderer on the same mesh, style and size, as a baseline measured in the same
+    rounds (its ratio to the viewer holds however busy the machine is)."""
+    from stipple.io.mesh import bunny
+    from stipple.render import SurfaceRenderer, resolve
+
+    mesh = bunny()
+    renderers = {}
+    for mode, fields in MODES.items():
+        style, camera = resolve(None, None, size=size, **fields)
+        renderers[mode] = SurfaceRenderer(mesh, style, camera)
+    return renderers
+
+
+def time_python(renderer, frames: int) -> list[float]:
+    import time
+
+    times = []
+    for _ in range(frames):
+        start = time.perf_counter()
+        renderer.draw()
+        renderer.finish()
+        times.append((time.perf_counter() - start) * 1000)
+    return times
+
+
 def run(size: tuple[int, int], rounds: int, frames: int) -> dict:
     from viewer_browser import ViewerPage, chromium, stipple_view
 
     wall = {mode: [] for mode in MODES}
     gpu = {mode: [] for mode in MODES}
+    python = {mode: [] for mode in MODES}
+    baseline = python_renderers(size)
+    for renderer in baseline.values():
+        time_python(renderer, 1)  # warm-up
     with stipple_view() as (_process, url), chromium(viewport=size) as context:
         page = ViewerPage(context, url, size)
         renderer = page.js("""() => {
@@ -70,6 +100,7 @@ def run(size: tuple[int, int], rounds: int, frames: int) -> dict:
                 wall[mode] += times["wall"]
                 if times["gpu"] is not None:
                     gpu[mode].append(times["gpu"])
+                python[mode] += time_python(baseline[mode], frames)
         errors = page.errors
     report_modes = {}
     plain = statistics.median(wall["plain"])
@@ -78,6 +109,9 @@ def run(size: tuple[int, int], rounds: int, frames: int) -> dict:
         entry["ratio_to_plain"] = round(statistics.median(wall[mode]) / plain, 3)
         if gpu[mode]:
             entry["gpu_timer_median_ms"] = round(statistics.median(gpu[mode]), 2)
+        entry["python_median_ms"] = round(statistics.median(python[mode]), 2)
+        entry["ratio_to_python"] = round(statistics.median(wall[mode])
+                                         / statistics.median(python[mode]), 3)
         entry["style"] = MODES[mode]
         report_modes[mode] = entry
     everything = report_modes["everything"]["fps"]
@@ -109,14 +143,19 @@ def table(report: dict) -> str:
         f"(`make bench-viewer`): {report['case']} at {report['size']}, {report['browser']}, "
         f"headless, WebGL2 on {report['renderer']}, {report['cpus']} cores; "
         f"{report['rounds']} interleaved rounds of {report['frames_per_round']} frames per mode, "
-        "each frame waited for.",
+        "each frame waited for. Beside the viewer, the Python renderer draws the same mesh, "
+        "style and size in the same rounds (EGL on the same llvmpipe).",
         "",
-        "| mode | median ms (IQR) | frames per second | ratio to plain |",
-        "| --- | --- | --- | --- |",
+        "| mode | median ms (IQR) | frames per second | ratio to plain | GPU timer ms "
+        "| `stipple.render` ms, same rounds |",
+        "| --- | --- | --- | --- | --- | --- |",
     ]
     for mode, entry in report["modes"].items():
+        gpu = entry.get("gpu_timer_median_ms")
         lines.append(f"| `{mode}` | {entry['median_ms']:.1f} ({entry['iqr_ms']:.1f}) | "
-                     f"{entry['fps']:.1f} | {entry['ratio_to_plain']:.2f} |")
+                     f"{entry['fps']:.1f} | {entry['ratio_to_plain']:.2f} | "
+                     f"{'–' if gpu is None else f'{gpu:.1f}'} | "
+                     f"{entry['python_median_ms']:.1f} |")
     met = "met" if report["target"]["met"] else "not met"
     lines += ["", f"Target: at least {report['target']['everything_fps_at_least']} frames per "
               f"second with everything on ({met} in this run: "
