@@ -157,9 +157,13 @@ def table(report: dict) -> str:
                      f"{'–' if gpu is None else f'{gpu:.1f}'} | "
                      f"{entry['python_median_ms']:.1f} |")
     met = "met" if report["target"]["met"] else "not met"
+    everything = report["modes"]["everything"]
     lines += ["", f"Target: at least {report['target']['everything_fps_at_least']} frames per "
-              f"second with everything on ({met} in this run: "
-              f"{report['modes']['everything']['fps']:.1f})."]
+              f"second with everything on ({met} in this run: {everything['fps']:.1f}). "
+              f"With everything on the page takes {everything['ratio_to_python']:.2f}× the "
+              "time of the Python renderer for the same frame in the same rounds "
+              f"({everything['median_ms']:.1f} against {everything['python_median_ms']:.1f} ms): "
+              "the frame is bound by the software rasteriser, not by the browser."]
     return "\n".join(lines)
 
 
