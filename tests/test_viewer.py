@@ -456,7 +456,7 @@ def test_stipple_view_noise_for_any_seed_is_python_s(bunny_url):
 
 @pytest.mark.parametrize("content, suffix, code, words", [
     (None, ".ply", 3, "file not found"),
-    (b"ply\nformat ascii 1.0\nelement vertex 3\nend_header\n1 2", ".ply", 3, "cannot read"),
+    (b"ply\nformat ascii 1.0\nelement vertex 3\nend_header\n1 2", ".ply", 3, "truncated"),
     (b"hello", ".xyz", 3, "unknown"),
 ])
 def test_stipple_view_refuses_a_bad_file_before_serving(tmp_path, content, suffix, code, words):

@@ -31,6 +31,7 @@ interface Schema {
   volume: FieldInfo[];
   presets: Record<string, { description: string; style: Record<string, Value> }>;
   defines: { keys: string[]; table: Record<string, Record<string, string | number | boolean>> };
+  constants: { MAX_RANGES: number; BRICK_SIZE: number };
 }
 
 export const schema = schemaJson as unknown as Schema;

@@ -1,4 +1,4 @@
-// What the volume pass needs beside the texels, computed on the CPU as stipple/volume.py
+// What the volume pass needs beside the texels, computed on the CPU as stipple/volume/ (field.py, mapping.py)
 // computes it: the texel histogram and percentiles, the brick min/max grid of empty-space
 // skipping, the scalar mapping (window, iso, ranges, the dvr ramp), which bricks rays sample,
 // the box around what may be drawn and its bounding sphere, and the blurred copy normals are
@@ -6,10 +6,12 @@
 // NRRD files dropped on the page are normalised here the same way.
 import { boxCorners, transformPoint } from "./camera";
 import type { VolumeData } from "./scene";
+import { schema } from "./schema";
 
 export const TEXEL_MAX = 65535;
-export const BRICK_SIZE = 8;
-export const MAX_RANGES = 8;
+// as Python has them (stipple.viewer.schema): the volume pass and its shader agree on these
+export const BRICK_SIZE = schema.constants.BRICK_SIZE;
+export const MAX_RANGES = schema.constants.MAX_RANGES;
 const FRAMING_CELLS = 64;
 
 export type Range = [number, number, number | null];

@@ -102,7 +102,9 @@ def define_table() -> dict[str, Any]:
 
 def viewer_schema() -> dict[str, Any]:
     """Everything the panel is generated from."""
+    from ..passes.volume_pass import MAX_RANGES
     from ..volume import volume_fields
+    from ..volume.field import BRICK_SIZE
 
     return {
         "version": SCHEMA_VERSION,
@@ -113,4 +115,6 @@ def viewer_schema() -> dict[str, Any]:
                            "style": _json_value(load_style(name).to_dict())}
                     for name in preset_names()},
         "defines": define_table(),
+        # what the page's volume code must agree with Python on
+        "constants": {"MAX_RANGES": MAX_RANGES, "BRICK_SIZE": BRICK_SIZE},
     }

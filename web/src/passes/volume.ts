@@ -60,6 +60,7 @@ export class VolumePass {
       DVR_RAMP: mode === "dvr" && options.ranges === null,
       COMPOSITE: mode === "dvr" && options.composite,
       SMOOTH_NORMALS: options.smoothed !== null,
+      MAX_RANGES,
     };
     const texToObject = field.data.texToObject;
     // the back faces are drawn (a mirroring placement turns the box's winding around)
