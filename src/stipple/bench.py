@@ -21,7 +21,7 @@ from .camera import Camera, parse_size
 from .errors import StippleError, UsageError
 from .gpu.context import capabilities
 from .io.mesh import MeshData, bunny, mesh_from_arrays
-from .render import Renderer, SurfaceRenderer, resolve
+from .render import MeshScene, Renderer, resolve
 
 PLAIN = "plain"
 
@@ -168,6 +168,7 @@ def check_targets(case: str, modes: dict[str, dict]) -> dict[str, dict]:
 def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int, progress: bool,
                   modes: dict[str, dict] | None = None) -> dict:
     renderers, skipped = {}, {}
+    scene = MeshScene(mesh)
     modes = modes if modes is not None else surface_modes(size)
     try:
         for mode, overrides in modes.items():
@@ -175,7 +176,7 @@ def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int, progress:
             preset = overrides.pop("style", "stipple")
             style, camera = resolve(preset, Camera(size=size), **overrides)
             try:
-                renderers[mode] = SurfaceRenderer(mesh, style, camera)
+                renderers[mode] = scene.renderer(style, camera)
             except StippleError as exc:  # e.g. msaa without sample shading: say so
                 if mode in (PLAIN, "stipple"):
                     raise
@@ -238,7 +239,7 @@ def volume_modes(case: str) -> dict[str, tuple[dict, dict]]:
 def bench_volume(case: str, size: tuple[int, int], repeat: int, progress: bool) -> dict:
     """Frame times of iso and dvr, each against its plain (unstippled) twin. A volume's frames
     take seconds on llvmpipe, so each mode runs max(3, repeat // 3) times, interleaved."""
-    from .volume import VolumeOptions, VolumeRenderer, prepare_field, stent_ct
+    from .volume import VolumeOptions, VolumeScene, prepare_field, stent_ct
 
     volume = stent_ct() if case == "stent" else generated_volume()
     start = time.perf_counter()
@@ -251,8 +252,8 @@ def bench_volume(case: str, size: tuple[int, int], repeat: int, progress: bool) 
             options = dict(options)
             skip = options.pop("skip_empty", True)
             style, camera = resolve("stipple", Camera(size=size, up="z"), **style_changes)
-            renderers[name] = VolumeRenderer(None, style, camera, VolumeOptions(**options),
-                                             field=field, skip_empty=skip)
+            scene = VolumeScene(field, VolumeOptions(**options), skip_empty=skip)
+            renderers[name] = scene.renderer(style, camera)
         samples = time_interleaved(renderers, runs, progress)
     finally:
         for renderer in renderers.values():

@@ -1,14 +1,19 @@
 """The Python API for surfaces: ``render(mesh, style=..., **overrides)``.
 
 The flow is one way: load -> normalise -> style and camera -> noise -> passes -> image. Each step
-is a function or an object you can use alone; ``SurfaceRenderer`` keeps the GPU objects of one
-scene so that re-drawing (the benchmark, an animation) costs only the passes.
+is a function or an object you can use alone. A ``Scene`` (``MeshScene`` here, ``VolumeScene``
+in ``stipple.volume``) is loaded data that can make its ``Renderer``; ``draw`` is the one path
+from a scene, a style and a camera to a picture that ``render``, ``render_volume``, the demo
+and the bench share. A renderer keeps the GPU objects of one scene, and ``set_camera`` re-frames
+it without uploading anything again, so re-drawing (the benchmark, an animation) costs only the
+passes.
 """
 
 from __future__ import annotations
 
+import abc
 from functools import cached_property
-from typing import Any, Callable, NamedTuple
+from typing import Any, Callable, NamedTuple, Protocol
 
 import numpy as np
 
@@ -115,12 +120,16 @@ class PostPasses(NamedTuple):
     ssaa: Any       # SupersampleResolve or None
 
 
-class Renderer:
-    """One view of one scene: a scene pass fills the G-buffer, post passes finish the picture.
+class Renderer(abc.ABC):
+    """Views of one scene: a scene pass fills the G-buffer, post passes finish the picture.
 
     Subclasses (surfaces here, volumes in ``stipple.volume``) provide ``scene_pass`` and the
     bounding sphere; everything after the G-buffer (silhouettes, anti-aliasing resolve,
-    read-back) is shared, so both kinds of scene get the same look.
+    read-back) is shared, so both kinds of scene get the same look. ``set_camera`` and
+    ``set_light`` change the view between draws; what depends on the view (the framing, the
+    screen boxes the post passes are scissored to, a surface's triangle order) is redone on the
+    next draw, and only when the view has changed. A renderer is a context manager: leaving the
+    ``with`` block releases its GPU objects.
     """
 
     def __init__(self, style: Style, camera: Camera, centre: np.ndarray, radius: float,
@@ -128,11 +137,12 @@ class Renderer:
         self.ctx = get_context()
         check_size(camera.size)
         self.style, self.camera, self.dpi = style, camera, dpi
+        self.centre, self.radius = np.asarray(centre, dtype=np.float64), float(radius)
         # The framing and the noise scale are those of the output picture, so a G-buffer K
         # times larger (ssaa) keeps dot sizes and line widths in output pixels.
-        self.framing = frame(camera, centre, radius)
-        self.centre, self.radius = np.asarray(centre, dtype=np.float64), float(radius)
+        self.framing = frame(camera, self.centre, self.radius)
         self.noise_scale = noise_scale_for(style, self.framing.pixels_per_unit, dpi)
+        self.light: tuple[float, ...] | None = None  # None: the style's
         self.aa_kind, self.aa_count = aa_mode(style.aa)
         self.scale = self.aa_count if self.aa_kind == "ssaa" else 1
         samples = self.aa_count if self.aa_kind == "msaa" else 0
@@ -144,6 +154,32 @@ class Renderer:
         self.line_pixels = (length_to_pixels(style.line_width, dpi, "--line-width")
                             if style.silhouettes else 0.0)
         self.gbuffer = GBuffer(self.ctx, self.render_size, samples=samples)
+        self.released = False
+
+    def set_camera(self, camera: Camera) -> None:
+        """Frame the scene for ``camera`` from the next draw on. The picture size is that of
+        the G-buffer and cannot change; everything else (view, zoom, up, projection) can."""
+        if camera == self.camera:
+            return
+        if camera.size != self.camera.size:
+            raise UsageError(f"a renderer draws at {self.camera.size[0]}x"
+                             f"{self.camera.size[1]}: make a new one for "
+                             f"{camera.size[0]}x{camera.size[1]}")
+        self.camera = camera
+        self.framing = frame(camera, self.centre, self.radius)
+        self.noise_scale = noise_scale_for(self.style, self.framing.pixels_per_unit, self.dpi)
+        self.__dict__.pop("_stages", None)  # the screen boxes belong to the old view
+
+    def set_light(self, light: tuple[float, float, float] | None) -> None:
+        """The camera-space light direction from the next draw on (None: the style's)."""
+        self.light = None if light is None else tuple(float(v) for v in light)
+
+    def __enter__(self) -> "Renderer":
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        self.release()
+        return False
 
     @cached_property
     def post(self) -> PostPasses:
@@ -169,8 +205,9 @@ class Renderer:
             ssaa = SupersampleResolve(self.ctx, self.scale, self.camera.size, style.transparent)
         return PostPasses(msaa, silhouette, ssaa)
 
+    @abc.abstractmethod
     def scene_pass(self):
-        raise NotImplementedError
+        """The pass that fills the G-buffer (``render(gbuffer, framing, noise_scale, light)``)."""
 
     def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """An object-space box holding everything the scene pass draws: by default the cube
@@ -202,7 +239,7 @@ class Renderer:
 
     @cached_property
     def _stages(self) -> list[tuple[str, Callable[[], None], float]]:
-        # made once: the view is fixed for a renderer's life
+        # made on the first draw of a view; set_camera drops it
         msaa, silhouette, ssaa = self.post
         stages = [("scene", self._scene, _megapixels(None, self.render_size))]
         # Post passes are scissored to the object's box on screen: bare paper needs no work.
@@ -232,7 +269,11 @@ class Renderer:
             view_to_object = self.framing.model_view[:3, :3].T
             set_uniforms(program, {"u_view_to_object": column_major(view_to_object)})
         with per_sample_shading(self.ctx, self.aa_kind == "msaa"):
-            scene.render(self.gbuffer, self.framing, self.noise_scale)
+            scene.render(self.gbuffer, self.framing, self.noise_scale, self.light)
+
+    def report_progress(self, progress: Callable[[int, int], None] | None) -> None:
+        """Have the scene pass call ``progress(done, total)`` as it draws, where it can split
+        its work (the volume pass does); others ignore it."""
 
     def draw(self) -> None:
         """Run every pass; the picture stays on the GPU until ``read``."""
@@ -261,7 +302,28 @@ class Renderer:
             return StippleImage(np.dstack([grey, rgba[..., 3]]), self.dpi)
         return StippleImage(grey, self.dpi)
 
+    def read_depth(self) -> np.ndarray:
+        """The depth buffer of the last draw at the output size, H×W float32 window depth
+        (0 near, 1 far and on bare paper), top row first: what ``stipple.metrics`` reprojects
+        with. With ``ssaa`` the sample nearest each output pixel's centre."""
+        msaa = self.post.msaa
+        if msaa is not None and not msaa.geometry:
+            raise UsageError("depth maps of --aa msaa:K are resolved only with --silhouettes")
+        depth = (msaa.target if msaa is not None else self.gbuffer).depth
+        width, height = depth.size
+        values = np.frombuffer(depth.read(alignment=1), dtype=np.float32).reshape(height, width)
+        if self.scale > 1:
+            values = values[self.scale // 2::self.scale, self.scale // 2::self.scale]
+        return np.ascontiguousarray(values[::-1])
+
     def release(self) -> None:
+        """Release the GPU objects (once; a second call does nothing)."""
+        if self.released:
+            return
+        self.released = True
+        self._release()
+
+    def _release(self) -> None:
         for post in self.__dict__.get("post", ()):  # only if they were made
             if post is not None:
                 post.release()
@@ -289,9 +351,44 @@ class SurfaceRenderer(Renderer):
     def object_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         return self._mesh_bounds
 
-    def release(self) -> None:
+    def _release(self) -> None:
         self.surface.release()
-        super().release()
+        super()._release()
+
+
+class Scene(Protocol):
+    """Data ready to draw: a mesh (``MeshScene``) or a volume (``stipple.volume.VolumeScene``).
+    It knows the camera it is seen with by default and makes the renderer that draws it."""
+
+    def default_camera(self) -> Camera: ...
+
+    def renderer(self, style: Style, camera: Camera, dpi: float | None = None) -> Renderer: ...
+
+
+class MeshScene:
+    """A loaded triangle mesh (``MeshData``)."""
+
+    def __init__(self, mesh: MeshData):
+        self.mesh = mesh
+
+    def default_camera(self) -> Camera:
+        return Camera()
+
+    def renderer(self, style: Style, camera: Camera, dpi: float | None = None) -> Renderer:
+        return SurfaceRenderer(self.mesh, style, camera, dpi)
+
+
+def draw(scene: Scene, style: Style, camera: Camera, dpi: float | None = None, *,
+         progress: Callable[[int, int], None] | None = None) -> StippleImage:
+    """One picture of ``scene``: check, make the renderer, draw, read back, release.
+    ``progress(done, total)``, where the scene pass can report it (volumes), is called as the
+    draw goes."""
+    check_dpi(dpi)
+    with scene.renderer(style, camera, dpi) as renderer:
+        if progress is not None:
+            renderer.report_progress(progress)
+        renderer.draw()
+        return renderer.read()
 
 
 def render(mesh: Any, style: Style | str | None = None, camera: Camera | None = None, *,
@@ -302,10 +399,4 @@ def render(mesh: Any, style: Style | str | None = None, camera: Camera | None = 
     """
     style, camera = resolve(style, camera, **overrides)
     check_dpi(dpi)
-    data = load_mesh(mesh)
-    renderer = SurfaceRenderer(data, style, camera, dpi)
-    try:
-        renderer.draw()
-        return renderer.read()
-    finally:
-        renderer.release()
+    return draw(MeshScene(load_mesh(mesh)), style, camera, dpi)

@@ -29,7 +29,7 @@ from .errors import InputError, UsageError
 from .gpu.context import capabilities
 from .image import StippleImage
 from .passes.volume_pass import MAX_RANGES, VolumePass
-from .render import Renderer, check_dpi, resolve
+from .render import Renderer, check_dpi, draw, resolve
 from .style import (Style, option, parse_bool, parse_choice, parse_number,
                     parse_option_fields)
 
@@ -509,9 +509,30 @@ class VolumeRenderer(Renderer):
         points = (self.field.tex_to_object @ box_corners(*self.box).T).T[:, :3]
         return points.min(axis=0), points.max(axis=0)
 
-    def release(self) -> None:
+    def report_progress(self, progress) -> None:
+        self.volume_pass.progress = progress
+
+    def _release(self) -> None:
         self.volume_pass.release()
-        super().release()
+        super()._release()
+
+
+class VolumeScene:
+    """A volume made ready to draw (a ``ScalarField``) and the options that map its scalars.
+    ``skip_empty=False`` samples every brick (to measure what empty-space skipping saves)."""
+
+    def __init__(self, field: ScalarField, options: VolumeOptions | None = None, *,
+                 skip_empty: bool = True):
+        self.field = field
+        self.options = options if options is not None else VolumeOptions()
+        self.skip_empty = skip_empty
+
+    def default_camera(self) -> Camera:
+        return Camera(up="z")
+
+    def renderer(self, style: Style, camera: Camera, dpi: float | None = None) -> Renderer:
+        return VolumeRenderer(None, style, camera, self.options, dpi, field=self.field,
+                              skip_empty=self.skip_empty)
 
 
 # -- the API --------------------------------------------------------------------------------
@@ -619,23 +640,24 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
         camera = Camera(up="z")
     style, camera = resolve(style, camera, **rest)
     check_dpi(dpi)
+    scene = VolumeScene(as_field(source, shape=shape, dtype=dtype, endian=endian,
+                                 spacing=spacing, series=series), options)
+    show = sys.stderr.isatty() if progress is None else progress
+    bar = _Progress() if show else None
+    try:
+        return draw(scene, style, camera, dpi, progress=bar)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def as_field(source: Any, *, shape=None, dtype=None, endian: str = "little", spacing=None,
+             series: str | None = None) -> ScalarField:
+    """A ``ScalarField`` from anything ``as_volume`` takes, or a ScalarField as it is."""
     if isinstance(source, ScalarField):
         if any(v is not None for v in (shape, dtype, spacing, series)):
             raise UsageError("shape, dtype, spacing and series describe a volume to load; a "
                              "prepared ScalarField has them already")
-        renderer = VolumeRenderer(None, style, camera, options, dpi, field=source)
-    else:
-        volume = as_volume(source, shape=shape, dtype=dtype, endian=endian, spacing=spacing,
-                           series=series)
-        renderer = VolumeRenderer(volume, style, camera, options, dpi)
-    show = sys.stderr.isatty() if progress is None else progress
-    bar = _Progress() if show else None
-    renderer.volume_pass.progress = bar
-    try:
-        renderer.draw()
-        return renderer.read()
-    finally:
-        if bar is not None:
-            bar.close()
-        renderer.release()
-
+        return source
+    return prepare_field(as_volume(source, shape=shape, dtype=dtype, endian=endian,
+                                   spacing=spacing, series=series))

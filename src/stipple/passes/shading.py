@@ -27,8 +27,10 @@ def style_defines(style: Style) -> dict[str, object]:
     }
 
 
-def lighting_uniforms(style: Style) -> dict[str, object]:
-    light = np.asarray(style.light, dtype=np.float64)
+def lighting_uniforms(style: Style, light=None) -> dict[str, object]:
+    """The lighting model's uniforms; ``light`` (camera space) replaces the style's direction
+    for one frame of an animation."""
+    light = np.asarray(style.light if light is None else light, dtype=np.float64)
     norm = np.linalg.norm(light)
     light = light / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
     return {"u_light_dir": tuple(light), "u_ambient": style.ambient,

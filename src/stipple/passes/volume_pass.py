@@ -112,7 +112,9 @@ class VolumePass:
             "t_smoothed": units.SMOOTHED,
         }
 
-    def render(self, target: GBuffer, framing: Framing, noise_scale: float) -> None:
+    def render(self, target: GBuffer, framing: Framing, noise_scale: float,
+               light=None) -> None:
+        """``light``: a camera-space light direction in place of the style's."""
         import moderngl
 
         ctx = self.ctx
@@ -132,7 +134,7 @@ class VolumePass:
             "u_model_view": column_major(model_view),
             "u_covector_to_camera": column_major(covector),
             "u_viewport": (0.0, 0.0, float(width), float(height)),
-            **lighting_uniforms(self.style),
+            **lighting_uniforms(self.style, light),
         })
         bind_noise(ctx, self.program, self.style, noise_scale)
         self.volume.use(units.VOLUME)
