@@ -3,7 +3,9 @@
 stipple never opens a window: it asks EGL for a standalone context, which is Mesa's llvmpipe on a
 machine without a GPU and the vendor driver where there is one. The context is made once per
 process and shared, because creating one costs tens of milliseconds and every GPU object
-(programs, noise textures) is cached against it.
+(programs, noise textures) is cached against it. Caches of GPU objects live in
+``context_cache(ctx, name)``, so ``release_context`` can release them with the context: a
+process that renders in parts (a worker between animations, a test) gets its memory back.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from ..errors import GPUError
 
 _context = None
 _caps = None
+_caches: dict[int, dict[str, dict]] = {}  # id(context) -> cache name -> key -> GPU object
 
 REQUIRED_GL = 330
 
@@ -54,6 +57,30 @@ def get_context():
         ) from None
     _context = ctx
     return ctx
+
+
+def context_cache(ctx, name: str) -> dict:
+    """A dict for GPU objects made with ``ctx`` (programs, textures), released with it."""
+    return _caches.setdefault(id(ctx), {}).setdefault(name, {})
+
+
+def release_context() -> None:
+    """Release the shared context and every GPU object cached against it; the next
+    ``get_context`` makes a new one. Renderers made with it must not be used afterwards."""
+    global _context, _caps
+    if _context is None:
+        return
+    ctx, key = _context, id(_context)
+    for cache in _caches.pop(key, {}).values():
+        for obj in cache.values():
+            obj.release()
+    # noise.py keeps its textures in a table of its own, keyed by id(context) as well
+    from .. import noise
+
+    for texture_key in [k for k in noise._textures if k[0] == key]:
+        noise._textures.pop(texture_key).release()
+    _context, _caps = None, None
+    ctx.release()
 
 
 def capabilities() -> Capabilities:

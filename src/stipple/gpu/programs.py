@@ -75,13 +75,14 @@ def build_source(name: str, stage: str, target: str = "desktop",
     return "".join(lines)
 
 
-_programs: dict = {}
-
-
 def program(ctx, name: str, defines: Mapping[str, object] | None = None):
-    """The compiled program for ``name`` with ``defines``, compiled once per context."""
-    key = (id(ctx), name, tuple(sorted((defines or {}).items())))
-    cached = _programs.get(key)
+    """The compiled program for ``name`` with ``defines``, compiled once per context (and
+    released with it: ``gpu.context.release_context``)."""
+    from .context import context_cache
+
+    programs = context_cache(ctx, "programs")
+    key = (name, tuple(sorted((defines or {}).items())))
+    cached = programs.get(key)
     if cached is not None:
         return cached
     vertex = build_source(name, "vertex", "desktop", defines)
@@ -90,7 +91,7 @@ def program(ctx, name: str, defines: Mapping[str, object] | None = None):
         prog = ctx.program(vertex_shader=vertex, fragment_shader=fragment)
     except Exception as exc:
         raise GPUError(f"shader {name} failed to compile: {str(exc).strip()}") from None
-    _programs[key] = prog
+    programs[key] = prog
     return prog
 
 
