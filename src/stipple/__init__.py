@@ -3,6 +3,7 @@
 
 from importlib.metadata import PackageNotFoundError, version as _version
 
+from .animation import Animation, AnimationOptions, animate
 from .camera import Camera
 from .errors import GPUError, InputError, OutputError, StippleError, UsageError
 from .image import StippleImage
@@ -18,7 +19,7 @@ except PackageNotFoundError:  # running from a source tree
     __version__ = "0.0.0+source"
 
 __all__ = [
-    "Camera", "GPUError", "InputError", "MeshData", "OutputError", "StippleError",
+    "Animation", "AnimationOptions", "animate", "Camera", "GPUError", "InputError", "MeshData", "OutputError", "StippleError",
     "StippleImage", "Style", "UsageError", "load_mesh", "load_style", "preset_names", "render",
     "render_volume", "VolumeOptions", "load_volume", "Volume", "__version__",
 ]

@@ -9,6 +9,7 @@ degenerate); 4 no usable OpenGL driver; 5 the output cannot be written.
 from __future__ import annotations
 
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +19,7 @@ from . import __version__
 from .camera import camera_fields
 from .errors import StippleError, UsageError
 from .style import option_flag, preset_description, preset_names, style_fields
+from .animation import animation_fields
 from .volume import volume_fields
 
 EXIT_CODES_HELP = ("Exit codes: 0 ok, 2 usage error, 3 bad input data, 4 no OpenGL driver, "
@@ -152,24 +154,139 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
     stipple drawing: an iso surface (--mode iso) or direct volume rendering (--mode dvr) over
     the scalar ranges given with --range. Scans are drawn in their LPS frame with --up z by
     default, so --view 0,0 looks at the patient from the front."""
-    import warnings
-
     from .image import check_output_path
     from .style import parse_vector
-    from .volume import VolumeWarning, render_volume
+    from .volume import render_volume
 
     resolution = _dpi(dpi)
     voxel_size = None if spacing is None else parse_vector(spacing, 3, "--spacing")
     check_output_path(output)
-    with warnings.catch_warnings():
-        warnings.simplefilter("always", VolumeWarning)
-        warnings.showwarning = lambda message, *_args, **_kw: click.echo(
-            f"warning: {message}", err=True)
+    with _volume_warnings_as_lines():
         image = render_volume(volume, style_name, dpi=resolution, shape=_shape(shape),
                               dtype=dtype, endian=endian, spacing=voxel_size, series=series,
                               **_overrides(options))
     image.save(output, dpi=resolution)
     click.echo(str(output))
+
+
+def _volume_loading_options(func):
+    """--shape, --dtype, --endian, --spacing, --series: how a volume file is read."""
+    for decorator in reversed([
+        click.option("--shape", default=None, metavar="X,Y,Z",
+                     help="raw files: voxels along x (fastest in the file), y and z"),
+        click.option("--dtype", default=None, metavar="TYPE",
+                     help="raw files: voxel type (uint8, int16, uint16, int32, float32, "
+                          "float64, ...)"),
+        click.option("--endian", default=None, metavar="little|big",
+                     help="raw files: byte order [default: little]"),
+        click.option("--spacing", default=None, metavar="X,Y,Z",
+                     help="voxel size in mm (for .npy and raw; replaces a header's own)"),
+        click.option("--series", default=None, metavar="UID",
+                     help="DICOM folders with several series: the SeriesInstanceUID to draw"),
+    ]):
+        func = decorator(func)
+    return func
+
+
+@contextmanager
+def _volume_warnings_as_lines():
+    """VolumeWarnings as one ``warning:`` line each on stderr."""
+    import warnings
+
+    from .volume import VolumeWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", VolumeWarning)
+        warnings.showwarning = lambda message, *_args, **_kw: click.echo(
+            f"warning: {message}", err=True)
+        yield
+
+
+@app.command("animate", epilog=EXIT_CODES_HELP)
+@click.argument("source", metavar="INPUT", type=click.Path(path_type=Path))
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True,
+              help="the animation: .mp4 (H.264), .webm (VP9), .gif (looping), or a folder "
+                   "for PNG frames 0000.png, 0001.png, ...")
+@click.option("--style", "style_name", default=None, metavar="NAME|FILE",
+              help=f"preset ({', '.join(preset_names())}) or a .toml/.json style file "
+                   "[default: stipple]")
+@click.option("--dpi", default=None, metavar="DPI",
+              help="stored in PNG frames, and turns mm lengths into pixels")
+@click.option("--workers", default="1", show_default=True, metavar="N",
+              help="processes drawing frames, each with its own OpenGL context; the frames "
+                   "are the same for any N")
+@click.option("--depth", is_flag=True, default=False,
+              help="frame folders: also write each frame's depth map (depth/0000.png, 16-bit), "
+                   "which stipple metrics coherence reads")
+@click.option("-q", "--quiet", is_flag=True, default=False,
+              help="no progress bar (it is shown only on a terminal anyway)")
+@_field_options(animation_fields())
+@_volume_loading_options
+@_field_options(volume_fields())
+@_field_options(style_fields())
+@_field_options(camera_fields(), defaults={"up": "y (z for volumes)"})
+def animate_command(source: Path, output: Path, style_name: str | None, dpi: str | None,
+                    workers: str, depth: bool, quiet: bool, shape: str | None,
+                    dtype: str | None, endian: str | None, spacing: str | None,
+                    series: str | None, **options: Any):
+    """Animate a mesh or a volume (the kind found from the file's format): a turntable about
+    the --up axis (--orbit, --elevation-to, --zoom-to) or a camera path of keyframes (--path),
+    written as a video or as PNG frames. Every render and volume flag applies.
+
+    \b
+    stipple animate bunny.ply -o turn.mp4 --frames 120 --fps 30
+    stipple animate bunny.ply -o sweep.gif --orbit 90 --elevation-to 40 --size 400x300
+    stipple animate ct.nrrd -o ct.webm --range 600: --light-follows object
+    stipple animate bunny.ply -o frames/ --path camera.toml --workers 2 --depth
+    """
+    from .animation import animate, scene_kind
+    from .animation.frames import check_workers
+    from .style import parse_vector
+    from .volume import volume_fields as volume_field_names
+
+    resolution = _dpi(dpi)
+    workers_count = check_workers(workers)
+    given = _overrides(options)
+    loading = {"shape": _shape(shape), "dtype": dtype, "spacing": None if spacing is None
+               else parse_vector(spacing, 3, "--spacing"), "series": series}
+    if endian is not None:
+        if endian not in ("little", "big"):
+            raise UsageError(f"--endian must be little or big, got {endian!r}")
+        loading["endian"] = endian
+    if scene_kind(source) == "mesh":
+        for name, value in list(loading.items()) + [(k, given.get(k))
+                                                    for k in volume_field_names()]:
+            if value is not None:
+                raise UsageError(f"--{name.replace('_', '-')} applies to volumes; {source} is "
+                                 "a mesh")
+        loading = {}
+    else:
+        for name in ("flat", "shading"):
+            if name in given:
+                raise UsageError(f"--{name} applies to meshes; {source} is a volume")
+    with _volume_warnings_as_lines():
+        animation = animate(source, style_name, dpi=resolution, **loading, **given)
+        animation.save(output, workers=workers_count, depth=depth,
+                       progress=False if quiet else None)
+    click.echo(str(output))
+
+
+@app.group("metrics")
+def metrics_group():
+    """Measures of drawings in motion."""
+
+
+@metrics_group.command("coherence", epilog=EXIT_CODES_HELP)
+@click.argument("folder", metavar="FRAMES_DIR", type=click.Path(path_type=Path))
+def metrics_coherence_command(folder: Path):
+    """Coherence (the fraction of ink pixels that land on ink when moved with the object to
+    the next frame) and flicker (the mean change of the blurred picture between frames) of a
+    frame folder written by `stipple animate ... -o FOLDER --depth`, as JSON."""
+    import json
+
+    from .metrics import folder_metrics
+
+    click.echo(json.dumps(folder_metrics(folder), indent=2))
 
 
 @app.command("demo", epilog=EXIT_CODES_HELP)
@@ -222,8 +339,11 @@ def main(argv: list[str] | None = None) -> int:
         app.main(args=argv, prog_name="stipple", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return exc.exit_code
-    except click.exceptions.Abort:
-        click.echo("error: aborted", err=True)
+    except click.exceptions.Abort as exc:
+        # Ctrl-C inside a command reaches here as click's Abort (after a blank line that ends
+        # the terminal's ^C)
+        interrupted = isinstance(exc.__cause__, KeyboardInterrupt)
+        click.echo(f"error: {'interrupted' if interrupted else 'aborted'}", err=True)
         return 130
     except click.ClickException as exc:
         # click's usage errors (unknown flag, missing argument) as one line, like ours
