@@ -553,6 +553,16 @@ def test_a_new_run_replaces_earlier_frames_but_never_other_files(capsys, tmp_pat
     assert (folder / "notes.txt").read_text() == "mine"
 
 
+def test_a_trailing_slash_makes_a_frame_folder_of_a_dotted_name(capsys, tmp_path, sphere_ply):
+    code, out, err = run_cli(capsys, "animate", sphere_ply, "-o", f"{tmp_path}/take.2/",
+                             "--frames", "2", "--size", "64x48")
+    assert code == 0, err
+    assert frame_files(tmp_path / "take.2") == ["0000.png", "0001.png"]
+    code, _, err = run_cli(capsys, "animate", sphere_ply, "-o", f"{tmp_path}/take.3",
+                           "--frames", "2", "--size", "64x48")
+    assert code == 2 and "unknown animation format '.3'" in err
+
+
 def _unwritable_folder(tmp_path):
     if os.geteuid() == 0:  # permissions do not stop root; a pseudo file system does
         return "/proc"

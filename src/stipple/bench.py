@@ -278,12 +278,92 @@ def bench_volume(case: str, size: tuple[int, int], repeat: int, progress: bool) 
             "targets": targets, "stipple_added": "t_stipple / t_plain - 1, per mode"}
 
 
+# -- animation ----------------------------------------------------------------------------------
+
+ANIMATE_CASE = "animate"
+ANIMATE_FRAMES = 120
+ANIMATE_SIZES = ((800, 600), (1600, 1200))
+ANIMATE_FORMATS = ("mp4", "gif")
+ANIMATE_WORKERS = (1, 2)
+# Targets on llvmpipe, 2 cores: frames per second at 800x600 to MP4 with one worker, and a
+# whole run's time over the sum of its frames' bench frame times (draw up to finish()).
+ANIMATE_FPS_TARGET = 10.0
+ANIMATE_OVERHEAD_TARGET = 3.0
+
+
+def bench_frame_times(scene, style, views) -> list[float]:
+    """Each view's bench frame time (draw up to ``finish()``, as ``time_frame``) with one warm
+    renderer: what a run's wall time is compared with."""
+    times = []
+    with scene.renderer(style, views[0].camera) as renderer:
+        time_frame(renderer)  # warm-up
+        for view in views:
+            renderer.set_camera(view.camera)
+            renderer.set_light(view.light)
+            times.append(time_frame(renderer))
+    return times
+
+
+def bench_animate(progress: bool = False) -> dict:
+    """A 120-frame turntable of the bunny at 800x600 and 1600x1200, to MP4 and to GIF, with one
+    worker and two: frames per second, the time split into render (draw up to finish),
+    read-back and encoding, and the run over the sum of its frames' bench frame times."""
+    import tempfile
+    from pathlib import Path
+
+    from .animation import camera_views, AnimationOptions
+    from .animation.frames import write_frames
+    from .animation.output import check_output, open_output
+
+    scene = MeshScene(bunny())
+    runs = []
+    for size in ANIMATE_SIZES:
+        style, camera = resolve("stipple", Camera(size=size))
+        views = camera_views(AnimationOptions(frames=ANIMATE_FRAMES), camera, style.light)
+        frame_sum = sum(bench_frame_times(scene, style, views))
+        for fmt in ANIMATE_FORMATS:
+            for workers in ANIMATE_WORKERS:
+                with tempfile.TemporaryDirectory() as folder:
+                    path = Path(folder) / f"turntable.{fmt}"
+                    kind = check_output(path, size)
+                    sink = open_output(path, kind, size, 30.0, len(views))
+                    timings = write_frames(scene, style, views, sink, meta={}, workers=workers,
+                                           progress=False)
+                    file_bytes = path.stat().st_size
+                fps = timings.frames / timings.wall_s
+                overhead = timings.wall_s / frame_sum
+                run = {"size": f"{size[0]}x{size[1]}", "format": fmt, "workers": workers,
+                       "frames": timings.frames, "wall_s": round(timings.wall_s, 3),
+                       "fps": round(fps, 2), "render_s": round(timings.render_s, 3),
+                       "readback_s": round(timings.readback_s, 3),
+                       "encode_s": round(timings.encode_s, 3),
+                       "frame_times_sum_s": round(frame_sum, 3),
+                       "run_over_frame_times": round(overhead, 3),
+                       "file_bytes": file_bytes,
+                       "overhead_target": ANIMATE_OVERHEAD_TARGET,
+                       "overhead_met": overhead <= ANIMATE_OVERHEAD_TARGET}
+                if size == ANIMATE_SIZES[0] and fmt == "mp4" and workers == 1:
+                    run.update(fps_target=ANIMATE_FPS_TARGET,
+                               fps_met=fps >= ANIMATE_FPS_TARGET)
+                runs.append(run)
+                if progress:
+                    print(".", end="", file=sys.stderr, flush=True)
+    if progress:
+        print(file=sys.stderr)
+    return {"animation": f"bunny turntable, {ANIMATE_FRAMES} frames, stipple preset",
+            "timing": "wall clock of the whole write (renderers made, frames drawn, read back "
+                      "and encoded, file moved into place); with two workers render and "
+                      "read-back are summed over the workers' frames, encoding is the parent's",
+            "runs": runs}
+
+
 def run_bench(repeat: int = 15, size: str = "1600x1200", progress: bool = False,
               cases: tuple[str, ...] = CASES) -> dict:
     dims = parse_size(size)
-    unknown = [c for c in cases if c not in CASES]
+    unknown = [c for c in cases if c not in CASES + (ANIMATE_CASE,)]
     if unknown:
-        raise UsageError(f"--case must be one of {', '.join(CASES)} or all, got {unknown[0]!r}")
+        raise UsageError(f"--case must be one of {', '.join(CASES + (ANIMATE_CASE,))} or all, "
+                         f"got {unknown[0]!r}")
     caps = capabilities()
     meshes = {"bunny": bunny, "dense": dense_mesh}
     report = {
@@ -296,6 +376,7 @@ def run_bench(repeat: int = 15, size: str = "1600x1200", progress: bool = False,
                   "finish() after each",
         "added_cost": "(t_mode - t_stipple) / t_plain",
         "cases": [bench_volume(case, dims, repeat, progress) if case in VOLUME_CASES
+                  else bench_animate(progress) if case == ANIMATE_CASE
                   else bench_surface(meshes[case](), case, dims, repeat, progress)
                   for case in cases],
     }

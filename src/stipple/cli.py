@@ -204,7 +204,7 @@ def _volume_warnings_as_lines():
 
 @app.command("animate", epilog=EXIT_CODES_HELP)
 @click.argument("source", metavar="INPUT", type=click.Path(path_type=Path))
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True,
+@click.option("-o", "--output", required=True, metavar="PATH",
               help="the animation: .mp4 (H.264), .webm (VP9), .gif (looping), or a folder "
                    "for PNG frames 0000.png, 0001.png, ...")
 @click.option("--style", "style_name", default=None, metavar="NAME|FILE",
@@ -225,7 +225,7 @@ def _volume_warnings_as_lines():
 @_field_options(volume_fields())
 @_field_options(style_fields())
 @_field_options(camera_fields(), defaults={"up": "y (z for volumes)"})
-def animate_command(source: Path, output: Path, style_name: str | None, dpi: str | None,
+def animate_command(source: Path, output: str, style_name: str | None, dpi: str | None,
                     workers: str, depth: bool, quiet: bool, shape: str | None,
                     dtype: str | None, endian: str | None, spacing: str | None,
                     series: str | None, **options: Any):
@@ -294,8 +294,8 @@ def metrics_coherence_command(folder: Path):
               default=Path("out"), show_default=True, help="folder for the pictures")
 @click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
 def demo_command(folder: Path, size: str):
-    """Render the built-in samples: the bunny in every preset style, and the stent CT as an
-    iso surface and by direct volume rendering."""
+    """Render the built-in samples: the bunny in every preset style and as a turntable GIF (a
+    quarter of --size), and the stent CT as an iso surface and by direct volume rendering."""
     from .demo import run_demo
 
     for path in run_demo(folder, size):
@@ -316,9 +316,11 @@ def styles_command():
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
               help="also write the JSON here")
 @click.option("--case", "case", default="all", show_default=True,
-              metavar="bunny|dense|stent|volume512|all",
+              metavar="bunny|dense|stent|volume512|animate|all",
               help="the built-in bunny, a 1.3-million-triangle icosphere, the stent CT "
-                   "(iso and dvr), a generated 512^3 16-bit volume, or all of them")
+                   "(iso and dvr), a generated 512^3 16-bit volume, or all of these; animate: "
+                   "a 120-frame bunny turntable to MP4 and GIF at 800x600 and 1600x1200 with "
+                   "one and two workers (--size and --repeat do not apply)")
 def bench_command(repeat: int, size: str, output: Path | None, case: str):
     """Time the render modes (JSON with medians, spreads and ratios)."""
     import json

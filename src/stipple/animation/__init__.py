@@ -178,8 +178,8 @@ class Animation:
         """Write ``.mp4``, ``.webm``, ``.gif`` or a folder of PNG frames (by ``path``), with
         ``workers`` processes drawing; ``depth`` also writes each frame's depth map (frame
         folders). Returns where the time went. Nothing is left at ``path`` on failure."""
-        path = Path(path)
         kind = check_output(path, self.size, self.style.transparent)
+        path = Path(path)
         if depth and kind != "frames":
             raise UsageError("--depth writes depth maps beside PNG frames: give a folder")
         workers = check_workers(workers)

@@ -49,10 +49,12 @@ DEPTH_FOLDER = "depth"
 _FRAME_FILE = re.compile(r"^\d{4,}\.png$")
 
 
-def output_kind(path: Path) -> str:
+def output_kind(path: str | os.PathLike) -> str:
     """``frames`` for a folder (an existing folder, a trailing slash, or no suffix), else the
-    video suffix; anything else is a usage error."""
-    text = str(path)
+    video suffix; anything else is a usage error. Give the path as typed: a ``Path`` has
+    already dropped a trailing slash."""
+    text = os.fspath(path)
+    path = Path(text)
     if path.is_dir() or text.endswith(("/", os.sep)) or path.suffix == "":
         return "frames"
     suffix = path.suffix.lower()
@@ -75,10 +77,11 @@ def _is_previous_frames(folder: Path) -> bool:
     return True
 
 
-def check_output(path: Path, size: tuple[int, int], transparent: bool = False) -> str:
+def check_output(path: str | os.PathLike, size: tuple[int, int],
+                 transparent: bool = False) -> str:
     """The output's kind; raises before anything is rendered if it cannot be written."""
-    path = Path(path)
     kind = output_kind(path)
+    path = Path(path)
     target = Path(str(path).rstrip("/" + os.sep) or ".")
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():
