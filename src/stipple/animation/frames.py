@@ -9,9 +9,10 @@ from __future__ import annotations
 import multiprocessing
 import signal
 import sys
+import threading
 import time
 from collections import deque
-from contextlib import closing
+from contextlib import closing, contextmanager
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, Iterator, Sequence
@@ -112,14 +113,33 @@ def frames_in_workers(scene: Scene, style: Style, views: Sequence[View], workers
     next_index = 0
     try:
         while next_index < len(views) or pending:
-            while next_index < len(views) and len(pending) < 2 * workers:
-                pending.append(pool.submit(_draw_in_worker, next_index, views[next_index]))
-                next_index += 1
+            # the pool starts its processes during the first submits (a few milliseconds):
+            # with SIGINT ignored then, they ignore it from their first instruction on, so a
+            # Ctrl-C while they start up cannot print a traceback from them
+            with _sigint_ignored(next_index == 0):
+                while next_index < len(views) and len(pending) < 2 * workers:
+                    pending.append(pool.submit(_draw_in_worker, next_index,
+                                               views[next_index]))
+                    next_index += 1
             yield pending.popleft().result()
     finally:
         for future in pending:
             future.cancel()
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+@contextmanager
+def _sigint_ignored(active: bool = True):
+    """SIGINT ignored inside, in the main thread (where Python handles signals): processes
+    started meanwhile inherit the ignoring, which a handler would not give them."""
+    if not active or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def check_workers(workers: Any) -> int:

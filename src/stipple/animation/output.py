@@ -184,6 +184,11 @@ def _umask() -> int:
     return mask
 
 
+# Grey to limited-range luma (16..235, what players assume for H.264 and VP9); chroma is
+# neutral.
+_LIMITED_RANGE = ((np.arange(256) * 219 + 127) // 255 + 16).astype(np.uint8)
+
+
 class VideoFile:
     """A video encoded by PyAV into a temporary file, moved into place by ``commit``."""
 
@@ -217,14 +222,15 @@ class VideoFile:
         import av
 
         if self.kind == "gif":
-            levels, indices = np.unique(grey, return_inverse=True)
+            # the greys this frame uses, as palette indices in order of brightness
+            levels = np.flatnonzero(np.bincount(grey.ravel(), minlength=256))
+            index_of = np.zeros(256, dtype=np.uint8)
+            index_of[levels] = np.arange(len(levels))
             palette = np.zeros((256, 4), dtype=np.uint8)
             palette[:len(levels), 0] = 255  # ARGB
             palette[:len(levels), 1:] = levels[:, None]
-            return av.VideoFrame.from_ndarray(
-                (indices.reshape(grey.shape).astype(np.uint8), palette), format="pal8")
-        # limited-range luma (what players assume for H.264 and VP9), neutral chroma
-        luma = ((grey.astype(np.uint16) * 219 + 127) // 255 + 16).astype(np.uint8)
+            return av.VideoFrame.from_ndarray((index_of[grey], palette), format="pal8")
+        luma = _LIMITED_RANGE[grey]
         height, width = grey.shape
         planes = np.concatenate([luma, np.full((height // 2, width), 128, np.uint8)])
         return av.VideoFrame.from_ndarray(planes, format="yuv420p")
