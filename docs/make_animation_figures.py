@@ -7,7 +7,7 @@ writes it.
 from pathlib import Path
 
 from stipple.demo import turntable_gif
-from stipple.io.mesh import bunny
+from stipple.samples import bunny
 
 HERE = Path(__file__).parent / "images"
 

@@ -379,6 +379,19 @@ def test_depth_maps_feed_the_coherence_command(capsys, tmp_path, sphere_ply):
     assert code == 3 and err.startswith("error: ") and "frames.json" in err
 
 
+def test_a_terminal_shows_frames_per_second_and_quiet_shows_nothing(monkeypatch, capsys,
+                                                                    tmp_path, sphere_ply):
+    import stipple.progress as progress
+
+    monkeypatch.setattr(progress, "_stderr_is_terminal", lambda: True)
+    monkeypatch.setattr(progress, "PROGRESS_AFTER_S", 0.0)
+    args = ["animate", sphere_ply, "-o", tmp_path / "a.gif", "--frames", "4", "--size", "64x48"]
+    code, _, err = run_cli(capsys, *args)
+    assert code == 0 and "fps" in err and "frames" in err
+    code, _, err = run_cli(capsys, *args, "--quiet")
+    assert code == 0 and err == ""
+
+
 # -- coherence ---------------------------------------------------------------------------------
 
 def floyd_steinberg(shade: np.ndarray) -> np.ndarray:

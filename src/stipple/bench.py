@@ -12,15 +12,16 @@ be added beside them.
 
 from __future__ import annotations
 
+import os
 import platform
 import statistics
-import sys
 import time
 
 from .camera import Camera, parse_size
 from .errors import StippleError, UsageError
 from .gpu.context import capabilities
 from .io.mesh import MeshData, bunny, mesh_from_arrays
+from .progress import Progress, Task, progress_for
 from .render import MeshScene, Renderer, resolve
 
 PLAIN = "plain"
@@ -54,18 +55,16 @@ def time_frame(renderer: Renderer) -> float:
 
 
 def time_interleaved(renderers: dict[str, Renderer], repeat: int,
-                     progress: bool = False) -> dict[str, list[float]]:
-    """Frame times of every renderer, ``repeat`` rounds; ``progress``: a dot on stderr a round."""
+                     progress: Task | None = None) -> dict[str, list[float]]:
+    """Frame times of every renderer, ``repeat`` rounds; ``progress`` is told of each round."""
     for renderer in renderers.values():  # warm-up: compile, upload, first-touch the targets
         time_frame(renderer)
     samples: dict[str, list[float]] = {name: [] for name in renderers}
-    for _ in range(repeat):
+    for done in range(repeat):
         for name, renderer in renderers.items():
             samples[name].append(time_frame(renderer))
-        if progress:
-            print(".", end="", file=sys.stderr, flush=True)
-    if progress:
-        print(file=sys.stderr)
+        if progress is not None:
+            progress.update(done + 1, repeat)
     return samples
 
 
@@ -165,8 +164,8 @@ def check_targets(case: str, modes: dict[str, dict]) -> dict[str, dict]:
     return out
 
 
-def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int, progress: bool,
-                  modes: dict[str, dict] | None = None) -> dict:
+def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int,
+                  progress: Task | None = None, modes: dict[str, dict] | None = None) -> dict:
     renderers, skipped = {}, {}
     scene = MeshScene(mesh)
     modes = modes if modes is not None else surface_modes(size)
@@ -236,10 +235,12 @@ def volume_modes(case: str) -> dict[str, tuple[dict, dict]]:
     return modes
 
 
-def bench_volume(case: str, size: tuple[int, int], repeat: int, progress: bool) -> dict:
+def bench_volume(case: str, size: tuple[int, int], repeat: int,
+                 progress: Task | None = None) -> dict:
     """Frame times of iso and dvr, each against its plain (unstippled) twin. A volume's frames
     take seconds on llvmpipe, so each mode runs max(3, repeat // 3) times, interleaved."""
-    from .volume import VolumeOptions, VolumeScene, prepare_field, stent_ct
+    from .samples import stent_ct
+    from .volume import VolumeOptions, VolumeScene, prepare_field
 
     volume = stent_ct() if case == "stent" else generated_volume()
     start = time.perf_counter()
@@ -304,7 +305,7 @@ def bench_frame_times(scene, style, views) -> list[float]:
     return times
 
 
-def bench_animate(progress: bool = False) -> dict:
+def bench_animate(progress: Task | None = None) -> dict:
     """A 120-frame turntable of the bunny at 800x600 and 1600x1200, to MP4 and to GIF, with one
     worker and two: frames per second, the time split into render (draw up to finish),
     read-back and encoding, and the run over the sum of its frames' bench frame times."""
@@ -317,6 +318,7 @@ def bench_animate(progress: bool = False) -> dict:
 
     scene = MeshScene(bunny())
     runs = []
+    total_runs = len(ANIMATE_SIZES) * len(ANIMATE_FORMATS) * len(ANIMATE_WORKERS)
     for size in ANIMATE_SIZES:
         style, camera = resolve("stipple", Camera(size=size))
         views = camera_views(AnimationOptions(frames=ANIMATE_FRAMES), camera, style.light)
@@ -346,10 +348,8 @@ def bench_animate(progress: bool = False) -> dict:
                     run.update(fps_target=ANIMATE_FPS_TARGET,
                                fps_met=fps >= ANIMATE_FPS_TARGET)
                 runs.append(run)
-                if progress:
-                    print(".", end="", file=sys.stderr, flush=True)
-    if progress:
-        print(file=sys.stderr)
+                if progress is not None:
+                    progress(len(runs), total_runs)
     return {"animation": f"bunny turntable, {ANIMATE_FRAMES} frames, stipple preset",
             "timing": "wall clock of the whole write (renderers made, frames drawn, read back "
                       "and encoded, file moved into place); with two workers render and "
@@ -357,7 +357,8 @@ def bench_animate(progress: bool = False) -> dict:
             "runs": runs}
 
 
-def run_bench(repeat: int = 15, size: str = "1600x1200", progress: bool = False,
+def run_bench(repeat: int = 15, size: str = "1600x1200",
+              progress: bool | Progress | None = False,
               cases: tuple[str, ...] = CASES) -> dict:
     dims = parse_size(size)
     unknown = [c for c in cases if c not in CASES + (ANIMATE_CASE,)]
@@ -370,14 +371,26 @@ def run_bench(repeat: int = 15, size: str = "1600x1200", progress: bool = False,
         "renderer": caps.renderer,
         "gl_version": caps.version,
         "python": platform.python_version(),
+        "cores": os.cpu_count(),
+        # what else the machine was doing: runs at a load above its cores are noisy
+        "load_average_at_start": round(os.getloadavg()[0], 2),
         "size": f"{dims[0]}x{dims[1]}",
         "repeat": repeat,
+        "cases_run": list(cases),
         "timing": "wall clock around ctx.finish(), modes interleaved; passes timed alone with "
                   "finish() after each",
         "added_cost": "(t_mode - t_stipple) / t_plain",
-        "cases": [bench_volume(case, dims, repeat, progress) if case in VOLUME_CASES
-                  else bench_animate(progress) if case == ANIMATE_CASE
-                  else bench_surface(meshes[case](), case, dims, repeat, progress)
-                  for case in cases],
+        "cases": [],
     }
+    with progress_for(progress) as shown:
+        for case in cases:
+            with shown.task(f"bench {case}") as task:
+                if case in VOLUME_CASES:
+                    result = bench_volume(case, dims, repeat, task)
+                elif case == ANIMATE_CASE:
+                    result = bench_animate(task)
+                else:
+                    result = bench_surface(meshes[case](), case, dims, repeat, task)
+            report["cases"].append(result)
+    report["load_average_at_end"] = round(os.getloadavg()[0], 2)
     return report

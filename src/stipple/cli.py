@@ -3,7 +3,8 @@ Python API, and maps errors to exit codes.
 
 Exit codes: 0 success; 1 an internal error (a bug: please report it); 2 a usage error (bad flag
 or option value, unknown style); 3 bad input data (missing, unknown format, corrupt, empty or
-degenerate); 4 no usable OpenGL driver; 5 the output cannot be written.
+degenerate, or a header announcing more than the file or memory holds); 4 no usable OpenGL
+driver; 5 the output cannot be written; 130 interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
@@ -16,51 +17,128 @@ from typing import Any
 import click
 
 from . import __version__
+from .animation.options import animation_fields
+from .bench import ANIMATE_CASE, CASES
 from .camera import camera_fields
-from .errors import StippleError, UsageError
-from .style import option_flag, preset_description, preset_names, style_fields
-from .animation import animation_fields
-from .volume import volume_fields
+from .errors import StippleError, UsageError, VolumeWarning
+from .options import option_flag
+from .style import preset_description, preset_names, style_fields
+from .volume.options import volume_fields
 
 EXIT_CODES_HELP = ("Exit codes: 0 ok, 2 usage error, 3 bad input data, 4 no OpenGL driver, "
-                   "5 cannot write the output, 1 internal error.")
+                   "5 cannot write the output, 130 interrupted, 1 internal error.")
 
 
 def _shown_default(default: Any) -> str:
     """A field's default as --help shows it: vectors as -1,1,1, sizes as 1600x1200."""
     if default is None:
         return ""
+    if isinstance(default, bool):
+        return "on" if default else "off"
     if isinstance(default, tuple):
         if all(isinstance(v, float) for v in default):
             return ",".join(f"{v:g}" for v in default)
         return "x".join(str(v) for v in default)
+    if isinstance(default, float):
+        return f"{default:g}"
     return str(default)
 
 
-def _field_options(fields: dict, skip: tuple[str, ...] = (), defaults: dict | None = None):
+def _peek_style(args: list[str]) -> str | None:
+    """The --style a command line names, read before click parses it: --help is eager and is
+    handled before --style, yet its defaults should be the style's."""
+    for i, arg in enumerate(args):
+        if arg == "--style" and i + 1 < len(args):
+            return args[i + 1]
+        if arg.startswith("--style="):
+            return arg.split("=", 1)[1]
+    return None
+
+
+class FieldOption(click.Option):
+    """A flag made from an option field; its --help default is the value of the style the
+    command line names (``--style charcoal --help`` shows charcoal's values)."""
+
+    def __init__(self, *args, field_help: str, field_name: str, default_of, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.field_help, self.field_name, self.default_of = field_help, field_name, default_of
+
+    def get_help_record(self, ctx):
+        shown = _shown_default(self.default_of(ctx, self.field_name))
+        self.help = self.field_help + (f" [default: {shown}]" if shown else "")
+        return super().get_help_record(ctx)
+
+
+def _style_default(ctx, name: str) -> Any:
+    from .style import load_style
+
+    try:
+        style = load_style(ctx.meta.get("stipple.style"))
+    except StippleError:  # a bad --style is reported when the command runs, not in --help
+        style = load_style(None)
+    return getattr(style, name)
+
+
+class GroupedCommand(click.Command):
+    """A command whose --help lists its flags in groups (``groups``: title and flag names,
+    in order; the rest under "Other options") and whose --help defaults follow --style."""
+
+    def __init__(self, *args, groups: tuple[tuple[str, tuple[str, ...]], ...] = (), **kwargs):
+        super().__init__(*args, **kwargs)
+        self.groups = groups
+
+    def parse_args(self, ctx, args):
+        ctx.meta["stipple.style"] = _peek_style(args)
+        return super().parse_args(ctx, args)
+
+    def format_options(self, ctx, formatter):
+        help_option = self.get_help_option(ctx)
+        records = {("help" if p is help_option else p.name): p.get_help_record(ctx)
+                   for p in self.get_params(ctx) if isinstance(p, click.Option)}
+        placed: set[str] = set()
+        for title, names in self.groups:
+            rows = [records[n] for n in names if records.get(n)]
+            placed.update(names)
+            if rows:
+                with formatter.section(title):
+                    formatter.write_dl(rows)
+        rest = [r for n, r in records.items() if r and n not in placed]
+        if rest:
+            with formatter.section("Other options" if self.groups else "Options"):
+                formatter.write_dl(rest)
+
+
+def _field_options(fields: dict, skip: tuple[str, ...] = (), defaults: dict | None = None,
+                   style_defaults: bool | None = None):
     """click options generated from dataclass fields, so flags and Style never drift apart.
 
     Every option defaults to None, meaning "as the style or preset says"; ``defaults`` names
-    the defaults a command shows where they differ from the field's (volumes: --up z)."""
+    the defaults a command shows where they differ from the field's (volumes: --up z);
+    ``style_defaults`` (by default: when the fields are Style's) shows the values of the
+    style the command line names (under a GroupedCommand) or of the default style."""
+    if style_defaults is None:
+        style_defaults = set(fields) <= set(style_fields())
     decorators = []
     for name, f in fields.items():
         if name in skip:
             continue
         meta = f.metadata
         flag = option_flag(f)
-        default = (defaults or {}).get(name, f.default)
-        shown = _shown_default(default)
-        help_text = meta["help"] + (f" [default: {shown}]" if shown and not meta["negatable"]
-                                    else "")
+        if style_defaults:
+            default_of = _style_default
+        else:
+            shown = (defaults or {}).get(name, f.default)
+            default_of = (lambda ctx, _name, shown=shown: shown)
+        common = dict(cls=FieldOption, field_help=meta["help"], field_name=name,
+                      default_of=default_of, default=None)
         if meta.get("negatable"):
-            decorators.append(click.option(f"{flag}/--no-{flag[2:]}", name, default=None,
-                                           help=help_text))
+            decorators.append(click.option(f"{flag}/--no-{flag[2:]}", name, **common))
         else:
             choices = getattr(meta["parse"], "choices", None)
             metavar = "|".join(choices) if choices else meta["metavar"]
             # repeatable flags (--range) collect a tuple; not given, it is empty
-            decorators.append(click.option(flag, name, default=None, metavar=metavar,
-                                           help=help_text, multiple=meta.get("multiple", False)))
+            decorators.append(click.option(flag, name, metavar=metavar,
+                                           multiple=meta.get("multiple", False), **common))
 
     def apply(func):
         for decorator in reversed(decorators):
@@ -85,8 +163,26 @@ def _dpi(value: str | None) -> float | None:
     return dpi
 
 
+def _quiet_option(func):
+    return click.option("-q", "--quiet", is_flag=True, default=False,
+                        help="no progress display on stderr (shown otherwise on a terminal, "
+                             "for runs of more than a couple of seconds)")(func)
+
+
+def _max_memory(value: str | None) -> int | None:
+    from .limits import parse_memory
+
+    return None if value is None else parse_memory(value)
+
+
 def _picture_options(func):
-    """-o, --style and --dpi: the same for every command that draws one picture."""
+    """-o, --style, --dpi, --quiet and --max-memory: the same for every command that draws
+    one picture."""
+    func = click.option("--max-memory", default=None, metavar="SIZE",
+                        help="refuse inputs whose headers announce more than SIZE (512M, 4G) "
+                             "to load and draw, before reading them [default: 80% of the "
+                             "memory available]")(func)
+    func = _quiet_option(func)
     func = click.option("--dpi", default=None, metavar="DPI",
                         help="print resolution: stored in the file, and turns mm lengths into "
                              "pixels")(func)
@@ -104,20 +200,40 @@ def app():
     """Draw 3D meshes and volumes as stipple illustrations."""
 
 
-@app.command("render", epilog=EXIT_CODES_HELP)
-@click.argument("mesh", type=click.Path(path_type=Path, dir_okay=False))
+OUTPUT_GROUP = ("output", "dpi", "transparent", "quiet", "help")
+CAMERA_GROUP = tuple(camera_fields())
+LOOK_GROUP = ("style_name",) + tuple(n for n in style_fields() if n != "transparent")
+
+RENDER_EXAMPLES = """Examples:
+
+\b
+  stipple render bunny.ply -o bunny.png --style charcoal --gamma 2.7
+  stipple render scan.stl -o print.tif --up z --dpi 600 --dot-size 0.2mm
+  stipple render mesh.obj -o soft.png --aa ssaa:3 --silhouettes
+  stipple render --style pen-ink --help     # the defaults shown are pen-ink's
+
+""" + EXIT_CODES_HELP
+
+
+@app.command("render", cls=GroupedCommand, epilog=RENDER_EXAMPLES, groups=(
+    ("Input", ("max_memory",)), ("Look", LOOK_GROUP), ("Camera", CAMERA_GROUP),
+    ("Output", OUTPUT_GROUP)))
+# a folder is refused by load_mesh, as bad input (exit 3), not by click as usage (exit 2)
+@click.argument("mesh", type=click.Path(path_type=Path))
 @_picture_options
 @_field_options(style_fields())
 @_field_options(camera_fields())
 def render_command(mesh: Path, output: Path, style_name: str | None, dpi: str | None,
-                   **options: Any):
+                   quiet: bool, max_memory: str | None, **options: Any):
     """Render a mesh file (OBJ, PLY, STL, OFF, glTF/GLB) as a stipple drawing."""
     from .image import check_output_path
     from .render import render
 
     resolution = _dpi(dpi)
+    budget = _max_memory(max_memory)
     check_output_path(output)
-    image = render(mesh, style_name, dpi=resolution, **_overrides(options))
+    image = render(mesh, style_name, dpi=resolution, progress=False if quiet else None,
+                   max_memory=budget, **_overrides(options))
     image.save(output, dpi=resolution)
     click.echo(str(output))
 
@@ -131,7 +247,36 @@ def _shape(value: str | None) -> tuple[int, int, int] | None:
     return tuple(int(p) for p in parts)
 
 
-@app.command("volume", epilog=EXIT_CODES_HELP)
+@contextmanager
+def _volume_warnings_to(progress):
+    """VolumeWarnings as one ``warning:`` line each, above the progress display."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", VolumeWarning)
+        warnings.showwarning = lambda message, *_args, **_kw: progress.warn(
+            f"warning: {message}")
+        yield
+
+
+VOLUME_EXAMPLES = """Examples:
+
+\b
+  stipple volume ct.nrrd -o bone.png --range 300:
+  stipple volume ct.nii.gz -o ct.png --mode dvr --range 150:300=0.02 --range 300:=0.9
+  stipple volume dicom-folder/ -o ct.png --series 1.2.840.113619.2.1234 --range 300:
+  stipple volume scan.raw -o scan.png --shape 256,256,128 --dtype int16 --spacing 1,1,2
+  stipple volume ct.nrrd -o ct.png --style charcoal --view 30,10 --silhouettes
+
+""" + EXIT_CODES_HELP
+
+
+@app.command("volume", cls=GroupedCommand, epilog=VOLUME_EXAMPLES, groups=(
+    ("Input", ("shape", "dtype", "endian", "spacing", "series", "max_memory")),
+    ("Range: which values are drawn, and how", tuple(volume_fields())),
+    ("Camera", CAMERA_GROUP),
+    ("Look", LOOK_GROUP),
+    ("Output", OUTPUT_GROUP)))
 @click.argument("volume", type=click.Path(path_type=Path))
 @_picture_options
 @click.option("--shape", default=None, metavar="X,Y,Z",
@@ -149,60 +294,47 @@ def _shape(value: str | None) -> tuple[int, int, int] | None:
 @_field_options(camera_fields(), defaults={"up": "z"})
 def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str | None,
                    shape: str | None, dtype: str | None, endian: str, spacing: str | None,
-                   series: str | None, **options: Any):
+                   series: str | None, quiet: bool, max_memory: str | None,
+                   **options: Any):
     """Render a scalar volume (NRRD, NIfTI, a DICOM folder or file, .npy/.npz, raw) as a
     stipple drawing: an iso surface (--mode iso) or direct volume rendering (--mode dvr) over
     the scalar ranges given with --range. Scans are drawn in their LPS frame with --up z by
     default, so --view 0,0 looks at the patient from the front."""
     from .image import check_output_path
-    from .style import parse_vector
+    from .options import parse_vector
+    from .progress import Progress
     from .volume import render_volume
 
     resolution = _dpi(dpi)
     voxel_size = None if spacing is None else parse_vector(spacing, 3, "--spacing")
+    budget = _max_memory(max_memory)
     check_output_path(output)
-    with _volume_warnings_as_lines():
+    with Progress(False if quiet else None) as progress, _volume_warnings_to(progress):
         image = render_volume(volume, style_name, dpi=resolution, shape=_shape(shape),
                               dtype=dtype, endian=endian, spacing=voxel_size, series=series,
-                              **_overrides(options))
+                              progress=progress, max_memory=budget, **_overrides(options))
     image.save(output, dpi=resolution)
     click.echo(str(output))
 
 
-def _volume_loading_options(func):
-    """--shape, --dtype, --endian, --spacing, --series: how a volume file is read."""
-    for decorator in reversed([
-        click.option("--shape", default=None, metavar="X,Y,Z",
-                     help="raw files: voxels along x (fastest in the file), y and z"),
-        click.option("--dtype", default=None, metavar="TYPE",
-                     help="raw files: voxel type (uint8, int16, uint16, int32, float32, "
-                          "float64, ...)"),
-        click.option("--endian", default=None, metavar="little|big",
-                     help="raw files: byte order [default: little]"),
-        click.option("--spacing", default=None, metavar="X,Y,Z",
-                     help="voxel size in mm (for .npy and raw; replaces a header's own)"),
-        click.option("--series", default=None, metavar="UID",
-                     help="DICOM folders with several series: the SeriesInstanceUID to draw"),
-    ]):
-        func = decorator(func)
-    return func
+ANIMATE_EXAMPLES = """Examples:
+
+\b
+  stipple animate bunny.ply -o turn.mp4 --frames 120 --fps 30
+  stipple animate bunny.ply -o sweep.gif --orbit 90 --elevation-to 40 --size 400x300
+  stipple animate ct.nrrd -o ct.webm --range 600: --light-follows object
+  stipple animate bunny.ply -o frames/ --path camera.toml --workers 2 --depth
+
+""" + EXIT_CODES_HELP
 
 
-@contextmanager
-def _volume_warnings_as_lines():
-    """VolumeWarnings as one ``warning:`` line each on stderr."""
-    import warnings
-
-    from .volume import VolumeWarning
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("always", VolumeWarning)
-        warnings.showwarning = lambda message, *_args, **_kw: click.echo(
-            f"warning: {message}", err=True)
-        yield
-
-
-@app.command("animate", epilog=EXIT_CODES_HELP)
+@app.command("animate", cls=GroupedCommand, epilog=ANIMATE_EXAMPLES, groups=(
+    ("Input", ("shape", "dtype", "endian", "spacing", "series", "max_memory")),
+    ("Motion", tuple(animation_fields())),
+    ("Range (volumes): which values are drawn, and how", tuple(volume_fields())),
+    ("Camera: the first frame's", CAMERA_GROUP),
+    ("Look", LOOK_GROUP),
+    ("Output", ("output", "workers", "depth", "dpi", "transparent", "quiet", "help"))))
 @click.argument("source", metavar="INPUT", type=click.Path(path_type=Path))
 @click.option("-o", "--output", required=True, metavar="PATH",
               help="the animation: .mp4 (H.264), .webm (VP9), .gif (looping), or a folder "
@@ -218,34 +350,39 @@ def _volume_warnings_as_lines():
 @click.option("--depth", is_flag=True, default=False,
               help="frame folders: also write each frame's depth map (depth/0000.png, 16-bit), "
                    "which stipple metrics coherence reads")
-@click.option("-q", "--quiet", is_flag=True, default=False,
-              help="no progress bar (it is shown only on a terminal anyway)")
+@_quiet_option
+@click.option("--max-memory", default=None, metavar="SIZE",
+              help="refuse inputs whose headers announce more than SIZE (512M, 4G) to load "
+                   "and draw, before reading them [default: 80% of the memory available]")
+@click.option("--shape", default=None, metavar="X,Y,Z",
+              help="raw files: voxels along x (fastest in the file), y and z")
+@click.option("--dtype", default=None, metavar="TYPE",
+              help="raw files: voxel type (uint8, int16, uint16, int32, float32, float64, ...)")
+@click.option("--endian", default=None, metavar="little|big",
+              help="raw files: byte order [default: little]")
+@click.option("--spacing", default=None, metavar="X,Y,Z",
+              help="voxel size in mm (for .npy and raw; replaces a header's own)")
+@click.option("--series", default=None, metavar="UID",
+              help="DICOM folders with several series: the SeriesInstanceUID to draw")
 @_field_options(animation_fields())
-@_volume_loading_options
 @_field_options(volume_fields())
 @_field_options(style_fields())
 @_field_options(camera_fields(), defaults={"up": "y (z for volumes)"})
 def animate_command(source: Path, output: str, style_name: str | None, dpi: str | None,
-                    workers: str, depth: bool, quiet: bool, shape: str | None,
-                    dtype: str | None, endian: str | None, spacing: str | None,
-                    series: str | None, **options: Any):
+                    workers: str, depth: bool, quiet: bool, max_memory: str | None,
+                    shape: str | None, dtype: str | None, endian: str | None,
+                    spacing: str | None, series: str | None, **options: Any):
     """Animate a mesh or a volume (the kind found from the file's format): a turntable about
     the --up axis (--orbit, --elevation-to, --zoom-to) or a camera path of keyframes (--path),
-    written as a video or as PNG frames. Every render and volume flag applies.
-
-    \b
-    stipple animate bunny.ply -o turn.mp4 --frames 120 --fps 30
-    stipple animate bunny.ply -o sweep.gif --orbit 90 --elevation-to 40 --size 400x300
-    stipple animate ct.nrrd -o ct.webm --range 600: --light-follows object
-    stipple animate bunny.ply -o frames/ --path camera.toml --workers 2 --depth
-    """
+    written as a video or as PNG frames. Every render and volume flag applies."""
     from .animation import animate, scene_kind
     from .animation.frames import check_workers
-    from .style import parse_vector
-    from .volume import volume_fields as volume_field_names
+    from .options import parse_vector
+    from .progress import Progress
 
     resolution = _dpi(dpi)
     workers_count = check_workers(workers)
+    budget = _max_memory(max_memory)
     given = _overrides(options)
     loading = {"shape": _shape(shape), "dtype": dtype, "spacing": None if spacing is None
                else parse_vector(spacing, 3, "--spacing"), "series": series}
@@ -255,7 +392,7 @@ def animate_command(source: Path, output: str, style_name: str | None, dpi: str 
         loading["endian"] = endian
     if scene_kind(source) == "mesh":
         for name, value in list(loading.items()) + [(k, given.get(k))
-                                                    for k in volume_field_names()]:
+                                                    for k in volume_fields()]:
             if value is not None:
                 raise UsageError(f"--{name.replace('_', '-')} applies to volumes; {source} is "
                                  "a mesh")
@@ -264,10 +401,10 @@ def animate_command(source: Path, output: str, style_name: str | None, dpi: str 
         for name in ("flat", "shading"):
             if name in given:
                 raise UsageError(f"--{name} applies to meshes; {source} is a volume")
-    with _volume_warnings_as_lines():
-        animation = animate(source, style_name, dpi=resolution, **loading, **given)
-        animation.save(output, workers=workers_count, depth=depth,
-                       progress=False if quiet else None)
+    with Progress(False if quiet else None) as progress, _volume_warnings_to(progress):
+        animation = animate(source, style_name, dpi=resolution, max_memory=budget, **loading,
+                            **given)
+        animation.save(output, workers=workers_count, depth=depth, progress=progress)
     click.echo(str(output))
 
 
@@ -280,8 +417,9 @@ def metrics_group():
 @click.argument("folder", metavar="FRAMES_DIR", type=click.Path(path_type=Path))
 def metrics_coherence_command(folder: Path):
     """Coherence (the fraction of ink pixels that land on ink when moved with the object to
-    the next frame) and flicker (the mean change of the blurred picture between frames) of a
-    frame folder written by `stipple animate ... -o FOLDER --depth`, as JSON."""
+    the next frame, beside its chance level) and flicker (the mean change of the blurred
+    picture between frames) of a frame folder written by `stipple animate ... -o FOLDER
+    --depth`, as JSON."""
     import json
 
     from .metrics import folder_metrics
@@ -293,12 +431,14 @@ def metrics_coherence_command(folder: Path):
 @click.option("-o", "--output", "folder", type=click.Path(path_type=Path, file_okay=False),
               default=Path("out"), show_default=True, help="folder for the pictures")
 @click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
-def demo_command(folder: Path, size: str):
-    """Render the built-in samples: the bunny in every preset style and as a turntable GIF (a
-    quarter of --size), and the stent CT as an iso surface and by direct volume rendering."""
+@_quiet_option
+def demo_command(folder: Path, size: str, quiet: bool):
+    """Render the built-in samples: the Stanford bunny in every preset style and as a
+    turntable GIF (a quarter of --size), the stent CT as an iso surface and by direct volume
+    rendering, and the skull CT as an iso surface."""
     from .demo import run_demo
 
-    for path in run_demo(folder, size):
+    for path in run_demo(folder, size, progress=False if quiet else None):
         click.echo(str(path))
 
 
@@ -316,20 +456,22 @@ def styles_command():
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
               help="also write the JSON here")
 @click.option("--case", "case", default="all", show_default=True,
-              metavar="bunny|dense|stent|volume512|animate|all",
+              type=click.Choice(CASES + (ANIMATE_CASE, "all")),
               help="the built-in bunny, a 1.3-million-triangle icosphere, the stent CT "
                    "(iso and dvr), a generated 512^3 16-bit volume, or all of these; animate: "
                    "a 120-frame bunny turntable to MP4 and GIF at 800x600 and 1600x1200 with "
                    "one and two workers (--size and --repeat do not apply)")
-def bench_command(repeat: int, size: str, output: Path | None, case: str):
+@_quiet_option
+def bench_command(repeat: int, size: str, output: Path | None, case: str, quiet: bool):
     """Time the render modes (JSON with medians, spreads and ratios)."""
     import json
 
-    from .bench import CASES, run_bench
+    from .bench import run_bench
     from .image import write_atomically
 
     cases = CASES if case == "all" else (case,)
-    report = run_bench(repeat=repeat, size=size, progress=sys.stderr.isatty(), cases=cases)
+    report = run_bench(repeat=repeat, size=size, progress=False if quiet else None,
+                       cases=cases)
     text = json.dumps(report, indent=2)
     if output is not None:
         write_atomically(output, (text + "\n").encode())
@@ -341,11 +483,8 @@ def main(argv: list[str] | None = None) -> int:
         app.main(args=argv, prog_name="stipple", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return exc.exit_code
-    except click.exceptions.Abort as exc:
-        # Ctrl-C inside a command reaches here as click's Abort (after a blank line that ends
-        # the terminal's ^C)
-        interrupted = isinstance(exc.__cause__, KeyboardInterrupt)
-        click.echo(f"error: {'interrupted' if interrupted else 'aborted'}", err=True)
+    except click.exceptions.Abort:  # click's name for a KeyboardInterrupt (Ctrl-C) inside it
+        click.echo("error: interrupted", err=True)
         return 130
     except click.ClickException as exc:
         # click's usage errors (unknown flag, missing argument) as one line, like ours

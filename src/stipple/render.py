@@ -12,6 +12,7 @@ passes.
 from __future__ import annotations
 
 import abc
+import os
 from functools import cached_property
 from typing import Any, Callable, NamedTuple, Protocol
 
@@ -23,9 +24,11 @@ from .gpu.context import capabilities, get_context, per_sample_shading
 from .gpu.programs import column_major, set_uniforms
 from .image import StippleImage
 from .io.mesh import MeshData, load_mesh
+from .options import length_to_pixels
 from .passes.gbuffer import GBuffer
 from .passes.surface_pass import SurfacePass
-from .style import Style, aa_mode, length_to_pixels, load_style, style_fields
+from .progress import Progress, progress_for
+from .style import Style, aa_mode, load_style, style_fields
 
 
 def resolve(style: Style | str | None = None, camera: Camera | None = None,
@@ -379,24 +382,34 @@ class MeshScene:
 
 
 def draw(scene: Scene, style: Style, camera: Camera, dpi: float | None = None, *,
-         progress: Callable[[int, int], None] | None = None) -> StippleImage:
+         progress: bool | Progress | None = None) -> StippleImage:
     """One picture of ``scene``: check, make the renderer, draw, read back, release.
-    ``progress(done, total)``, where the scene pass can report it (volumes), is called as the
-    draw goes."""
+    ``progress`` as for ``render``; a scene pass that can say how far it is (volumes) reports
+    to it as the draw goes."""
     check_dpi(dpi)
-    with scene.renderer(style, camera, dpi) as renderer:
-        if progress is not None:
-            renderer.report_progress(progress)
-        renderer.draw()
-        return renderer.read()
+    with progress_for(progress) as shown:
+        with scene.renderer(style, camera, dpi) as renderer:
+            with shown.task("rendering") as task:
+                renderer.report_progress(task if shown.enabled else None)
+                renderer.draw()
+                return renderer.read()
 
 
 def render(mesh: Any, style: Style | str | None = None, camera: Camera | None = None, *,
-           dpi: float | None = None, **overrides: Any) -> StippleImage:
+           dpi: float | None = None, progress: bool | Progress | None = None,
+           max_memory: Any = None, **overrides: Any) -> StippleImage:
     """Render ``mesh`` (a path, a trimesh.Trimesh, (vertices, faces) or MeshData) as a stipple
     drawing. ``style`` is a preset name, a style file or a Style; keyword overrides set single
     Style or Camera fields, e.g. ``render("bunny.ply", "charcoal", gamma=2.7, size=(800, 600))``.
+    ``progress`` (default: when stderr is a terminal) shows the load and the render on stderr
+    when they take more than a couple of seconds (``stipple.progress``); ``max_memory``
+    (bytes, or ``"4G"``) replaces the memory budget a mesh file is checked against before it
+    is read (``stipple.limits``).
     """
     style, camera = resolve(style, camera, **overrides)
     check_dpi(dpi)
-    return draw(MeshScene(load_mesh(mesh)), style, camera, dpi)
+    with progress_for(progress) as shown:
+        with shown.task(f"loading {mesh}" if isinstance(mesh, (str, os.PathLike))
+                        else "preparing the mesh"):
+            data = load_mesh(mesh, max_memory=max_memory)
+        return draw(MeshScene(data), style, camera, dpi, progress=shown)

@@ -10,75 +10,20 @@ carry the CLI's help and parsers, so ``stipple animate`` builds its flags from t
 
 from __future__ import annotations
 
-import dataclasses
 import os
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator
 
 from ..camera import Camera
 from ..errors import UsageError
 from ..image import StippleImage
+from ..progress import Progress
 from ..render import MeshScene, Scene, check_dpi, resolve
-from ..style import Style, option, parse_choice, parse_number, parse_option_fields
+from ..style import Style
 from .frames import Timings, check_workers, draw_frames, write_frames
 from .output import check_output, open_output
-from .path import LIGHT_FOLLOWS, View, keyframe_views, load_path, turntable
-
-DEFAULT_FRAMES = 120
-DEFAULT_ORBIT = 360.0
-
-
-def _path_file(value: Any, what: str) -> str:
-    if not isinstance(value, (str, os.PathLike)):
-        raise UsageError(f"{what} must be a file name, got {value!r}")
-    return os.fspath(value)
-
-
-@dataclass(frozen=True)
-class AnimationOptions:
-    """How the camera moves, and how fast the animation plays."""
-
-    frames: int | None = option(
-        None, parse_number(int, 1, 100000),
-        f"number of frames [default: {DEFAULT_FRAMES}, or with --path from its first keyframe "
-        "to its last at --fps]", "N")
-    fps: float = option(30.0, parse_number(float, 0.0, 1000.0, lo_open=True),
-                        "frames per second of the video", "F")
-    orbit: float | None = option(
-        None, parse_number(float, -36000.0, 36000.0),
-        f"turntable: degrees of azimuth turned about the --up axis over the animation "
-        f"[default: {DEFAULT_ORBIT:g}]", "DEG")
-    elevation_to: float | None = option(
-        None, parse_number(float, -90.0, 90.0),
-        "turntable: sweep the elevation from --view's to EL by the last frame", "EL")
-    zoom_to: float | None = option(
-        None, parse_number(float, 0.0, 1000.0, lo_open=True),
-        "turntable: dolly from --zoom to Z by the last frame", "Z")
-    path: str | None = option(
-        None, _path_file,
-        "camera keyframes, a TOML or JSON file of [[keyframes]] with time (seconds), view "
-        "(AZ,EL), and optionally zoom and light; instead of a turntable", "FILE")
-    light_follows: str = option(
-        "camera", parse_choice(LIGHT_FOLLOWS),
-        "camera: the light stays where --light puts it in camera space; object: it stays "
-        "fixed on the object as lit in the first frame", "camera|object")
-
-    def __post_init__(self):
-        parse_option_fields(self)
-        if self.path is not None:
-            given = [f for f in ("orbit", "elevation_to", "zoom_to")
-                     if getattr(self, f) is not None]
-            if given:
-                raise UsageError(f"--{given[0].replace('_', '-')} describes a turntable: "
-                                 "give it or --path, not both")
-
-    def replace(self, **changes: Any) -> "AnimationOptions":
-        return dataclasses.replace(self, **changes)
-
-
-def animation_fields() -> dict[str, dataclasses.Field]:
-    return {f.name: f for f in dataclasses.fields(AnimationOptions)}
+from .options import DEFAULT_FRAMES, DEFAULT_ORBIT, AnimationOptions, animation_fields
+from .path import View, keyframe_views, load_path, turntable
 
 
 def camera_views(options: AnimationOptions, camera: Camera, light) -> list[View]:
@@ -120,11 +65,12 @@ def default_camera(kind: str) -> Camera:
     return Camera(up="z") if kind == "volume" else Camera()
 
 
-def load_scene(source: Any, kind: str | None = None, volume_options=None,
-               **loading: Any) -> Scene:
+def load_scene(source: Any, kind: str | None = None, volume_options=None, *,
+               max_memory: Any = None, **loading: Any) -> Scene:
     """A Scene from a mesh or volume file path, or an object ``render`` or ``render_volume``
     takes; ``loading`` holds the volume loaders' ``shape``, ``dtype``, ``endian``, ``spacing``
-    and ``series``."""
+    and ``series``; ``max_memory`` the memory budget files are checked against
+    (``stipple.limits``)."""
     from ..io.mesh import load_mesh
 
     kind = kind or scene_kind(source)
@@ -133,10 +79,10 @@ def load_scene(source: Any, kind: str | None = None, volume_options=None,
         if given or loading.get("endian", "little") != "little":
             raise UsageError(f"{given[0] if given else 'endian'} describes volume files; "
                              f"{source} is a mesh")
-        return MeshScene(load_mesh(source))
+        return MeshScene(load_mesh(source, max_memory=max_memory))
     from ..volume import VolumeScene, as_field
 
-    return VolumeScene(as_field(source, **loading), volume_options)
+    return VolumeScene(as_field(source, max_memory=max_memory, **loading), volume_options)
 
 
 # -- the API -----------------------------------------------------------------------------------
@@ -149,17 +95,18 @@ class Animation:
 
     def __init__(self, source: Any, style: Style, views: list[View], fps: float,
                  dpi: float | None = None, *, kind: str | None = None, volume_options=None,
-                 loading: dict[str, Any] | None = None):
+                 loading: dict[str, Any] | None = None, max_memory: Any = None):
         self.source, self.style, self.views, self.fps, self.dpi = source, style, views, fps, dpi
         self.kind = kind or scene_kind(source)
         self.volume_options, self.loading = volume_options, dict(loading or {})
+        self.max_memory = max_memory
         self._scene: Scene | None = None
 
     @property
     def scene(self) -> Scene:
         if self._scene is None:
             self._scene = load_scene(self.source, self.kind, self.volume_options,
-                                     **self.loading)
+                                     max_memory=self.max_memory, **self.loading)
         return self._scene
 
     def __len__(self) -> int:
@@ -174,10 +121,11 @@ class Animation:
         return self.views[0].camera.size
 
     def save(self, path: str | os.PathLike, *, workers: int = 1, depth: bool = False,
-             progress: bool | None = False) -> Timings:
+             progress: bool | Progress | None = False) -> Timings:
         """Write ``.mp4``, ``.webm``, ``.gif`` or a folder of PNG frames (by ``path``), with
         ``workers`` processes drawing; ``depth`` also writes each frame's depth map (frame
-        folders). Returns where the time went. Nothing is left at ``path`` on failure."""
+        folders); ``progress`` as for ``render`` (a bar with frames per second and the time
+        left). Returns where the time went. Nothing is left at ``path`` on failure."""
         kind = check_output(path, self.size, self.style.transparent)
         path = Path(path)
         if depth and kind != "frames":
@@ -205,7 +153,7 @@ def split_animation_overrides(overrides: dict[str, Any]):
 
 def animate(source: Any, style: Style | str | None = None, camera: Camera | None = None, *,
             dpi: float | None = None, options: AnimationOptions | None = None,
-            **overrides: Any) -> Animation:
+            max_memory: Any = None, **overrides: Any) -> Animation:
     """An animation of a mesh or a volume (a file path, or any object ``render`` or
     ``render_volume`` takes). Keyword overrides set AnimationOptions fields (``frames``,
     ``orbit``, ``path``, ...), VolumeOptions fields, the volume loaders' ``shape``/``dtype``/
@@ -236,7 +184,7 @@ def animate(source: Any, style: Style | str | None = None, camera: Camera | None
         given = sorted(k for k, v in loading.items() if v is not None and k != "endian")
         raise UsageError(f"{given[0]!r} describes volume files; the input is a mesh")
     return Animation(source, style, views, options.fps, dpi, kind=kind,
-                     volume_options=volume_options, loading=loading)
+                     volume_options=volume_options, loading=loading, max_memory=max_memory)
 
 
 __all__ = ["Animation", "AnimationOptions", "animate", "animation_fields", "camera_views",

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import multiprocessing
 import signal
-import sys
 import threading
 import time
 from collections import deque
@@ -21,6 +20,7 @@ import numpy as np
 
 from ..errors import StippleError, UsageError
 from ..image import StippleImage
+from ..progress import Progress, progress_for
 from ..render import Renderer, Scene
 from ..style import Style
 from .path import View
@@ -161,53 +161,18 @@ def draw_frames(scene: Scene, style: Style, views: Sequence[View], dpi: float | 
     return frames_in_workers(scene, style, views, workers, dpi, depth)
 
 
-# -- progress ----------------------------------------------------------------------------------
-
-class Progress:
-    """A bar with frames per second and the time left, on stderr when it is a terminal."""
-
-    def __init__(self, total: int, show: bool | None = None):
-        self.total = total
-        self.show = sys.stderr.isatty() if show is None else show
-        self.bar = None
-
-    def __enter__(self) -> "Progress":
-        if self.show:
-            from rich.console import Console
-            from rich.progress import (BarColumn, MofNCompleteColumn, Progress as Bar,
-                                       TaskProgressColumn, TextColumn, TimeRemainingColumn)
-
-            self.bar = Bar(TextColumn("frames"), BarColumn(), MofNCompleteColumn(),
-                           TaskProgressColumn(), TextColumn("{task.fields[fps]}"),
-                           TimeRemainingColumn(), console=Console(file=sys.stderr),
-                           transient=True)
-            self.bar.start()
-            self.task = self.bar.add_task("frames", total=self.total, fps="")
-            self.start = time.perf_counter()
-        return self
-
-    def advance(self, done: int) -> None:
-        if self.bar is not None:
-            elapsed = time.perf_counter() - self.start
-            fps = f"{done / elapsed:.1f} fps" if elapsed > 0 else ""
-            self.bar.update(self.task, completed=done, fps=fps)
-
-    def __exit__(self, *exc) -> bool:
-        if self.bar is not None:
-            self.bar.stop()
-        return False
-
-
 def write_frames(scene: Scene, style: Style, views: Sequence[View], sink, *,
                  meta: dict[str, Any], dpi: float | None = None, workers: int = 1,
-                 depth: bool = False, progress: bool | None = None) -> Timings:
+                 depth: bool = False, progress: bool | Progress | None = None) -> Timings:
     """Draw every view into ``sink`` (``output.open_output``) and commit it; on any error or
-    Ctrl-C the sink is aborted, leaving nothing behind."""
+    Ctrl-C the sink is aborted, leaving nothing behind. ``progress`` (``stipple.progress``)
+    shows the frames done, the frames per second and the time left."""
     timings = Timings()
     start = time.perf_counter()
     stream = draw_frames(scene, style, views, dpi, workers=workers, depth=depth)
     try:
-        with closing(stream), Progress(len(views), progress) as bar:
+        with closing(stream), progress_for(progress) as shown, \
+                shown.task("frames", total=len(views)) as bar:
             for frame in stream:
                 began = time.perf_counter()
                 sink.write(frame.index, frame.image, frame.depth, frame.record)
@@ -216,7 +181,9 @@ def write_frames(scene: Scene, style: Style, views: Sequence[View], sink, *,
                 timings.readback_s += frame.readback_s
                 timings.per_frame_render_s.append(frame.render_s)
                 timings.frames += 1
-                bar.advance(timings.frames)
+                elapsed = time.perf_counter() - start
+                bar.update(timings.frames)
+                bar.describe(f"frames, {timings.frames / elapsed:.1f} fps")
         began = time.perf_counter()
         sink.commit(meta)
         timings.encode_s += time.perf_counter() - began

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..camera import Camera, frame
 from ..errors import UsageError
-from ..style import parse_number, parse_vector
+from ..options import parse_number, parse_vector
 
 LIGHT_FOLLOWS = ("camera", "object")
 KEYFRAME_KEYS = ("time", "view", "zoom", "light")

@@ -17,7 +17,8 @@ import pydicom
 from pydicom.errors import InvalidDicomError
 
 from stipple.errors import InputError, UsageError
-from stipple.io.volume import Volume, one_line
+from stipple.io.base import ReadOptions, Volume, one_line
+from stipple.limits import check_volume
 
 # Slices closer than this along the normal (mm) are taken to be at the same place: a series
 # that holds several stacks (echoes, phases, repeats) rather than one volume.
@@ -52,7 +53,8 @@ def list_series(folder: Path) -> list[dict[str, Any]]:
     ]
 
 
-def read_series_folder(folder: Path, series: str | None) -> Volume:
+def read_series_folder(folder: Path, options: ReadOptions = ReadOptions()) -> Volume:
+    series = options.series
     groups = _scan_folder(folder)
     if not groups:
         raise InputError(f"{folder}: no DICOM image slices in this folder")
@@ -67,11 +69,12 @@ def read_series_folder(folder: Path, series: str | None) -> Volume:
         slices = groups[series]
     else:
         raise InputError(f"{folder}: no DICOM series {series!r} here (found: {_describe(groups)})")
-    return _assemble(slices, str(folder))
+    return _assemble(slices, str(folder), options)
 
 
-def read_series_of_file(path: Path, series: str | None) -> Volume:
+def read_series_of_file(path: Path, options: ReadOptions = ReadOptions()) -> Volume:
     """The whole series a single slice belongs to, gathered from the slice's folder."""
+    series = options.series
     header = _read_header(path)
     if header is None:
         raise InputError(f"{path}: not a DICOM file (no 'DICM' marker after the preamble)")
@@ -82,7 +85,7 @@ def read_series_of_file(path: Path, series: str | None) -> Volume:
             f"{path}: this slice belongs to series {header.series_uid}, not --series {series}"
         )
     slices = _scan_folder(path.parent)[header.series_uid]
-    return _assemble(slices, str(path))
+    return _assemble(slices, str(path), options)
 
 
 # --- header pass ---------------------------------------------------------------------------
@@ -116,11 +119,15 @@ def _read_header(path: Path) -> _SliceHeader | None:
     # pydicom reads a file cut short without complaint, up to where it ends; what the cut took
     # away is the only sign: the mandatory file meta, or the image size of an image object.
     meta = getattr(dataset, "file_meta", None)
-    sop_class = None if meta is None else meta.get("MediaStorageSOPClassUID")
+    try:  # elements are converted on first access: a damaged one raises here
+        sop_class = None if meta is None else meta.get("MediaStorageSOPClassUID")
+        sop_name = str(getattr(sop_class, "name", ""))
+    except Exception as exc:
+        raise InputError(f"{path}: corrupt DICOM file meta: {one_line(exc)}") from exc
     if sop_class is None or "TransferSyntaxUID" not in meta:
         raise InputError(f"{path}: corrupt or truncated DICOM file (no file meta information)")
     if "Rows" not in dataset or "Columns" not in dataset:
-        if str(getattr(sop_class, "name", "")).endswith("Image Storage"):
+        if sop_name.endswith("Image Storage"):
             raise InputError(
                 f"{path}: corrupt or truncated DICOM file (an image without Rows/Columns)"
             )
@@ -194,7 +201,7 @@ def _describe(groups: dict[str, list[_SliceHeader]]) -> str:
 # --- geometry and pixels -------------------------------------------------------------------
 
 
-def _assemble(slices: list[_SliceHeader], source: str) -> Volume:
+def _assemble(slices: list[_SliceHeader], source: str, options: ReadOptions) -> Volume:
     if any(s.frames > 1 for s in slices):
         raise InputError(
             f"{source}: multi-frame DICOM (several images in one file) is not supported; "
@@ -211,6 +218,10 @@ def _assemble(slices: list[_SliceHeader], source: str) -> Volume:
 
     ordered, gap, origin, direction = _stack_geometry(slices, source)
     row_step, column_step = ordered[0].pixel_spacing or (1.0, 1.0)
+    # the stack, in the stored type and a rescaled one (16-bit pixels, rescaled to 32 bits at
+    # most), before any pixel is read
+    check_volume((ordered[0].columns, ordered[0].rows, len(ordered)), 2 + 4, source,
+                 options.max_memory, kind="DICOM series")
     data = _read_pixels(ordered)
     return Volume(
         data=data,
