@@ -10,13 +10,15 @@ driver; 5 the output cannot be written; 130 interrupted (Ctrl-C).
 from __future__ import annotations
 
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import click
 
 from . import __version__
-from .bench import CASES
+from .animation.options import animation_fields
+from .bench import ANIMATE_CASE, CASES
 from .camera import camera_fields
 from .errors import StippleError, UsageError, VolumeWarning
 from .options import option_flag
@@ -245,6 +247,18 @@ def _shape(value: str | None) -> tuple[int, int, int] | None:
     return tuple(int(p) for p in parts)
 
 
+@contextmanager
+def _volume_warnings_to(progress):
+    """VolumeWarnings as one ``warning:`` line each, above the progress display."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", VolumeWarning)
+        warnings.showwarning = lambda message, *_args, **_kw: progress.warn(
+            f"warning: {message}")
+        yield
+
+
 VOLUME_EXAMPLES = """Examples:
 
 \b
@@ -286,8 +300,6 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
     stipple drawing: an iso surface (--mode iso) or direct volume rendering (--mode dvr) over
     the scalar ranges given with --range. Scans are drawn in their LPS frame with --up z by
     default, so --view 0,0 looks at the patient from the front."""
-    import warnings
-
     from .image import check_output_path
     from .options import parse_vector
     from .progress import Progress
@@ -297,10 +309,7 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
     voxel_size = None if spacing is None else parse_vector(spacing, 3, "--spacing")
     budget = _max_memory(max_memory)
     check_output_path(output)
-    with Progress(False if quiet else None) as progress, warnings.catch_warnings():
-        warnings.simplefilter("always", VolumeWarning)
-        warnings.showwarning = lambda message, *_args, **_kw: progress.warn(
-            f"warning: {message}")
+    with Progress(False if quiet else None) as progress, _volume_warnings_to(progress):
         image = render_volume(volume, style_name, dpi=resolution, shape=_shape(shape),
                               dtype=dtype, endian=endian, spacing=voxel_size, series=series,
                               progress=progress, max_memory=budget, **_overrides(options))
@@ -308,6 +317,114 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
     click.echo(str(output))
 
 
+ANIMATE_EXAMPLES = """Examples:
+
+\b
+  stipple animate bunny.ply -o turn.mp4 --frames 120 --fps 30
+  stipple animate bunny.ply -o sweep.gif --orbit 90 --elevation-to 40 --size 400x300
+  stipple animate ct.nrrd -o ct.webm --range 600: --light-follows object
+  stipple animate bunny.ply -o frames/ --path camera.toml --workers 2 --depth
+
+""" + EXIT_CODES_HELP
+
+
+@app.command("animate", cls=GroupedCommand, epilog=ANIMATE_EXAMPLES, groups=(
+    ("Input", ("shape", "dtype", "endian", "spacing", "series", "max_memory")),
+    ("Motion", tuple(animation_fields())),
+    ("Range (volumes): which values are drawn, and how", tuple(volume_fields())),
+    ("Camera: the first frame's", CAMERA_GROUP),
+    ("Look", LOOK_GROUP),
+    ("Output", ("output", "workers", "depth", "dpi", "transparent", "quiet", "help"))))
+@click.argument("source", metavar="INPUT", type=click.Path(path_type=Path))
+@click.option("-o", "--output", required=True, metavar="PATH",
+              help="the animation: .mp4 (H.264), .webm (VP9), .gif (looping), or a folder "
+                   "for PNG frames 0000.png, 0001.png, ...")
+@click.option("--style", "style_name", default=None, metavar="NAME|FILE",
+              help=f"preset ({', '.join(preset_names())}) or a .toml/.json style file "
+                   "[default: stipple]")
+@click.option("--dpi", default=None, metavar="DPI",
+              help="stored in PNG frames, and turns mm lengths into pixels")
+@click.option("--workers", default="1", show_default=True, metavar="N",
+              help="processes drawing frames, each with its own OpenGL context; the frames "
+                   "are the same for any N")
+@click.option("--depth", is_flag=True, default=False,
+              help="frame folders: also write each frame's depth map (depth/0000.png, 16-bit), "
+                   "which stipple metrics coherence reads")
+@_quiet_option
+@click.option("--max-memory", default=None, metavar="SIZE",
+              help="refuse inputs whose headers announce more than SIZE (512M, 4G) to load "
+                   "and draw, before reading them [default: 80% of the memory available]")
+@click.option("--shape", default=None, metavar="X,Y,Z",
+              help="raw files: voxels along x (fastest in the file), y and z")
+@click.option("--dtype", default=None, metavar="TYPE",
+              help="raw files: voxel type (uint8, int16, uint16, int32, float32, float64, ...)")
+@click.option("--endian", default=None, metavar="little|big",
+              help="raw files: byte order [default: little]")
+@click.option("--spacing", default=None, metavar="X,Y,Z",
+              help="voxel size in mm (for .npy and raw; replaces a header's own)")
+@click.option("--series", default=None, metavar="UID",
+              help="DICOM folders with several series: the SeriesInstanceUID to draw")
+@_field_options(animation_fields())
+@_field_options(volume_fields())
+@_field_options(style_fields())
+@_field_options(camera_fields(), defaults={"up": "y (z for volumes)"})
+def animate_command(source: Path, output: str, style_name: str | None, dpi: str | None,
+                    workers: str, depth: bool, quiet: bool, max_memory: str | None,
+                    shape: str | None, dtype: str | None, endian: str | None,
+                    spacing: str | None, series: str | None, **options: Any):
+    """Animate a mesh or a volume (the kind found from the file's format): a turntable about
+    the --up axis (--orbit, --elevation-to, --zoom-to) or a camera path of keyframes (--path),
+    written as a video or as PNG frames. Every render and volume flag applies."""
+    from .animation import animate, scene_kind
+    from .animation.frames import check_workers
+    from .options import parse_vector
+    from .progress import Progress
+
+    resolution = _dpi(dpi)
+    workers_count = check_workers(workers)
+    budget = _max_memory(max_memory)
+    given = _overrides(options)
+    loading = {"shape": _shape(shape), "dtype": dtype, "spacing": None if spacing is None
+               else parse_vector(spacing, 3, "--spacing"), "series": series}
+    if endian is not None:
+        if endian not in ("little", "big"):
+            raise UsageError(f"--endian must be little or big, got {endian!r}")
+        loading["endian"] = endian
+    if scene_kind(source) == "mesh":
+        for name, value in list(loading.items()) + [(k, given.get(k))
+                                                    for k in volume_fields()]:
+            if value is not None:
+                raise UsageError(f"--{name.replace('_', '-')} applies to volumes; {source} is "
+                                 "a mesh")
+        loading = {}
+    else:
+        for name in ("flat", "shading"):
+            if name in given:
+                raise UsageError(f"--{name} applies to meshes; {source} is a volume")
+    with Progress(False if quiet else None) as progress, _volume_warnings_to(progress):
+        animation = animate(source, style_name, dpi=resolution, max_memory=budget, **loading,
+                            **given)
+        animation.save(output, workers=workers_count, depth=depth, progress=progress)
+    click.echo(str(output))
+
+
+@app.group("metrics")
+def metrics_group():
+    """Measures of drawings in motion."""
+
+
+@metrics_group.command("coherence", epilog=EXIT_CODES_HELP)
+@click.argument("folder", metavar="FRAMES_DIR", type=click.Path(path_type=Path))
+def metrics_coherence_command(folder: Path):
+    """Coherence (the fraction of ink pixels that land on ink when moved with the object to
+    the next frame, beside its chance level) and flicker (the mean change of the blurred
+    picture between frames) of a frame folder written by `stipple animate ... -o FOLDER
+    --depth`, as JSON."""
+    import json
+
+    from .metrics import folder_metrics
+
+    click.echo(json.dumps(folder_metrics(folder), indent=2))
 @app.command("view", epilog=EXIT_CODES_HELP)
 @click.argument("model", required=False, type=click.Path(path_type=Path))
 @click.option("--port", default=0, show_default=True, type=click.IntRange(0, 65535),
@@ -368,8 +485,9 @@ def view_command(model: Path | None, port: int, host: str, no_browser: bool, sha
 @click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
 @_quiet_option
 def demo_command(folder: Path, size: str, quiet: bool):
-    """Render the built-in samples: the Stanford bunny in every preset style, the stent CT
-    as an iso surface and by direct volume rendering, and the skull CT as an iso surface."""
+    """Render the built-in samples: the Stanford bunny in every preset style and as a
+    turntable GIF (a quarter of --size), the stent CT as an iso surface and by direct volume
+    rendering, and the skull CT as an iso surface."""
     from .demo import run_demo
 
     for path in run_demo(folder, size, progress=False if quiet else None):
@@ -390,9 +508,11 @@ def styles_command():
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
               help="also write the JSON here")
 @click.option("--case", "case", default="all", show_default=True,
-              type=click.Choice(CASES + ("all",)),
+              type=click.Choice(CASES + (ANIMATE_CASE, "all")),
               help="the built-in bunny, a 1.3-million-triangle icosphere, the stent CT "
-                   "(iso and dvr), a generated 512^3 16-bit volume, or all of them")
+                   "(iso and dvr), a generated 512^3 16-bit volume, or all of these; animate: "
+                   "a 120-frame bunny turntable to MP4 and GIF at 800x600 and 1600x1200 with "
+                   "one and two workers (--size and --repeat do not apply)")
 @_quiet_option
 def bench_command(repeat: int, size: str, output: Path | None, case: str, quiet: bool):
     """Time the render modes (JSON with medians, spreads and ratios)."""
