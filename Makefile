@@ -1,5 +1,6 @@
 # Two entry points: `make demo` and `make test`. Both set up everything on a fresh Debian
-# machine first: the system libraries for headless OpenGL, a virtual environment, the package.
+# machine first: the system libraries for headless OpenGL, a virtual environment, the package
+# with its test and Ray extras (the Ray tests run a local two-CPU Ray instance).
 
 PYTHON ?= python3
 VENV   := .venv
@@ -55,7 +56,7 @@ viewer: $(STAMP) $(NODE_STAMP)
 $(STAMP): pyproject.toml constraints.txt | system
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -c constraints.txt -e '.[test]'
+	$(BIN)/python -m pip install -q -c constraints.txt -e '.[test,ray]'
 	touch $(STAMP)
 
 venv: $(STAMP)

@@ -169,6 +169,18 @@ def _quiet_option(func):
                              "for runs of more than a couple of seconds)")(func)
 
 
+def _ray_options(func):
+    """--ray and --gpus-per-worker: drawing on a Ray cluster (batch and animate)."""
+    func = click.option("--gpus-per-worker", default=None, metavar="G",
+                        help="with --ray: GPUs each renderer asks Ray for, so that Ray places "
+                             "one renderer per G GPUs of the cluster [default: 0, CPU "
+                             "rendering]")(func)
+    return click.option("--ray", "ray_address", default=None, metavar="auto|ADDRESS",
+                        help="draw on Ray (pip install 'stipple[ray]'): auto joins or starts "
+                             "a local Ray instance, HOST:PORT joins a cluster; each worker is "
+                             "an actor that keeps one renderer")(func)
+
+
 def _max_memory(value: str | None) -> int | None:
     from .limits import parse_memory
 
@@ -334,7 +346,8 @@ ANIMATE_EXAMPLES = """Examples:
     ("Range (volumes): which values are drawn, and how", tuple(volume_fields())),
     ("Camera: the first frame's", CAMERA_GROUP),
     ("Look", LOOK_GROUP),
-    ("Output", ("output", "workers", "depth", "dpi", "transparent", "quiet", "help"))))
+    ("Output", ("output", "workers", "ray_address", "gpus_per_worker", "depth", "dpi",
+                "transparent", "quiet", "help"))))
 @click.argument("source", metavar="INPUT", type=click.Path(path_type=Path))
 @click.option("-o", "--output", required=True, metavar="PATH",
               help="the animation: .mp4 (H.264), .webm (VP9), .gif (looping), or a folder "
@@ -344,9 +357,11 @@ ANIMATE_EXAMPLES = """Examples:
                    "[default: stipple]")
 @click.option("--dpi", default=None, metavar="DPI",
               help="stored in PNG frames, and turns mm lengths into pixels")
-@click.option("--workers", default="1", show_default=True, metavar="N",
+@click.option("--workers", default=None, metavar="N",
               help="processes drawing frames, each with its own OpenGL context; the frames "
-                   "are the same for any N")
+                   "are the same for any N [default: 1; with --ray one per free CPU of the "
+                   "cluster]")
+@_ray_options
 @click.option("--depth", is_flag=True, default=False,
               help="frame folders: also write each frame's depth map (depth/0000.png, 16-bit), "
                    "which stipple metrics coherence reads")
@@ -369,7 +384,8 @@ ANIMATE_EXAMPLES = """Examples:
 @_field_options(style_fields())
 @_field_options(camera_fields(), defaults={"up": "y (z for volumes)"})
 def animate_command(source: Path, output: str, style_name: str | None, dpi: str | None,
-                    workers: str, depth: bool, quiet: bool, max_memory: str | None,
+                    workers: str | None, ray_address: str | None, gpus_per_worker: str | None,
+                    depth: bool, quiet: bool, max_memory: str | None,
                     shape: str | None, dtype: str | None, endian: str | None,
                     spacing: str | None, series: str | None, **options: Any):
     """Animate a mesh or a volume (the kind found from the file's format): a turntable about
@@ -377,11 +393,14 @@ def animate_command(source: Path, output: str, style_name: str | None, dpi: str 
     written as a video or as PNG frames. Every render and volume flag applies."""
     from .animation import animate, scene_kind
     from .animation.frames import check_workers
+    from .cluster import ray_options
     from .options import parse_vector
     from .progress import Progress
 
     resolution = _dpi(dpi)
-    workers_count = check_workers(workers)
+    workers_count = check_workers(1 if workers is None else workers)
+    on_ray = ray_options(ray_address, gpus_per_worker,
+                         None if workers is None else workers_count)
     budget = _max_memory(max_memory)
     given = _overrides(options)
     loading = {"shape": _shape(shape), "dtype": dtype, "spacing": None if spacing is None
@@ -404,8 +423,101 @@ def animate_command(source: Path, output: str, style_name: str | None, dpi: str 
     with Progress(False if quiet else None) as progress, _volume_warnings_to(progress):
         animation = animate(source, style_name, dpi=resolution, max_memory=budget, **loading,
                             **given)
-        animation.save(output, workers=workers_count, depth=depth, progress=progress)
+        animation.save(output, workers=workers_count, depth=depth, progress=progress,
+                       ray=on_ray)
     click.echo(str(output))
+
+
+BATCH_EXAMPLES = """Examples:
+
+\b
+  stipple batch scans/ -o drawings/ --style charcoal --size 800x600
+  stipple batch a.ply b.stl ct.nrrd -o out/ --format tif --dpi 300 --range 300:
+  stipple batch collection.toml -o out/ --workers 2 --resume
+  stipple batch scans/ -o out/ --ray auto
+  stipple batch scans/ -o out/ --ray head-node:6379 --gpus-per-worker 1
+
+Exit codes: 0 every item drawn (or up to date), 3 some items failed (each is in
+OUTDIR/batch.json with its error line), 2 the batch could not start (a bad flag or manifest,
+nothing to draw, OUTDIR cannot be written, no OpenGL driver, Ray missing or out of reach),
+130 interrupted, 1 internal error."""
+
+
+@app.command("batch", cls=GroupedCommand, epilog=BATCH_EXAMPLES, groups=(
+    ("Input", ("shape", "dtype", "endian", "spacing", "series", "max_memory")),
+    ("Workers", ("workers", "ray_address", "gpus_per_worker", "resume")),
+    ("Range (volumes): which values are drawn, and how", tuple(volume_fields())),
+    ("Camera", CAMERA_GROUP),
+    ("Look", LOOK_GROUP),
+    ("Output", ("output", "output_format", "dpi", "transparent", "quiet", "help"))))
+@click.argument("inputs", metavar="INPUTS...", nargs=-1, required=True,
+                type=click.Path(path_type=Path))
+@click.option("-o", "--output", "outdir", required=True, type=click.Path(path_type=Path),
+              metavar="OUTDIR",
+              help="folder for the drawings (made if missing) and batch.json, the report")
+@click.option("--format", "output_format", default="png", show_default=True,
+              metavar="png|tif|svg", help="the drawings' file format")
+@click.option("--style", "style_name", default=None, metavar="NAME|FILE",
+              help=f"preset ({', '.join(preset_names())}) or a .toml/.json style file "
+                   "[default: stipple]")
+@click.option("--dpi", default=None, metavar="DPI",
+              help="print resolution: stored in the files, and turns mm lengths into pixels")
+@click.option("--workers", default=None, metavar="N",
+              help="local processes drawing, each keeping one OpenGL context from item to "
+                   "item [default: 1; with --ray one per free CPU of the cluster]")
+@_ray_options
+@click.option("--resume", is_flag=True, default=False,
+              help="pass over items whose output exists and is newer than the input")
+@_quiet_option
+@click.option("--max-memory", default=None, metavar="SIZE",
+              help="refuse inputs whose headers announce more than SIZE (512M, 4G) to load "
+                   "and draw, before reading them [default: 80% of the memory available]")
+@click.option("--shape", default=None, metavar="X,Y,Z",
+              help="raw volumes: voxels along x (fastest in the file), y and z; folders are "
+                   "searched for .raw and .bin files only when it is given")
+@click.option("--dtype", default=None, metavar="TYPE",
+              help="raw volumes: voxel type (uint8, int16, uint16, int32, float32, ...)")
+@click.option("--endian", default=None, metavar="little|big",
+              help="raw volumes: byte order [default: little]")
+@click.option("--spacing", default=None, metavar="X,Y,Z",
+              help="voxel size in mm (for .npy and raw; replaces a header's own)")
+@click.option("--series", default=None, metavar="UID",
+              help="DICOM folders with several series: the SeriesInstanceUID to draw")
+@_field_options(volume_fields())
+@_field_options(style_fields())
+@_field_options(camera_fields(), defaults={"up": "y (z for volumes)"})
+def batch_command(inputs: tuple[Path, ...], outdir: Path, output_format: str,
+                  style_name: str | None, dpi: str | None, workers: str | None,
+                  ray_address: str | None, gpus_per_worker: str | None, resume: bool,
+                  quiet: bool, max_memory: str | None, **options: Any):
+    """Draw many meshes and volumes in one style: INPUTS are files, folders (searched for
+    every format render and volume read; a folder of DICOM slices is one volume) and
+    manifests (.toml with [[items]] tables, or .csv with a header row) that list inputs,
+    output names and options of their own. Every render and volume flag is the default of
+    every item (volume flags apply to volumes, --flat and --shading to meshes). One file per
+    input is written to OUTDIR (bunny.ply -> OUTDIR/bunny.png), and OUTDIR/batch.json
+    reports each item's status, error line and time; a bad item is reported and passed
+    over."""
+    from .animation.frames import check_workers
+    from .batch import BatchFailed, BatchNotStarted, batch
+    from .cluster import ray_options
+
+    try:
+        workers_count = check_workers(1 if workers is None else workers)
+        on_ray = ray_options(ray_address, gpus_per_worker,
+                             None if workers is None else workers_count)
+    except StippleError as exc:
+        raise BatchNotStarted(str(exc)) from None
+    from .progress import Progress
+
+    with Progress(False if quiet else None) as progress:
+        report = batch(inputs, outdir, style_name, format=output_format,
+                       workers=workers_count, resume=resume, ray=on_ray, dpi=dpi,
+                       max_memory=max_memory, progress=progress, **options)
+    click.echo(str(report.path))
+    if report.exit_code:
+        raise BatchFailed(report.summary())
+    click.echo(report.summary(), err=True)
 
 
 @app.group("metrics")

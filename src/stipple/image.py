@@ -59,25 +59,35 @@ class StippleImage:
     def _repr_png_(self) -> bytes:
         return self._encode("PNG", None)
 
+    def encode(self, path: str | os.PathLike, dpi: float | None = None) -> bytes:
+        """The bytes ``save(path, dpi)`` writes, PNG or TIFF by the suffix: what a worker on
+        another machine sends back for the file to be written where the run is."""
+        return self._encode(image_format(Path(path)), dpi or self.dpi)
+
     def save(self, path: str | os.PathLike, dpi: float | None = None) -> Path:
         """Write PNG or TIFF (by suffix) atomically: a temporary file in the same folder,
         renamed over the target only once complete, so no half-written file is ever seen."""
         path = Path(path)
-        fmt = check_output_path(path)
-        data = self._encode(fmt, dpi or self.dpi)
-        write_atomically(path, data)
+        check_output_path(path)
+        write_atomically(path, self.encode(path, dpi))
         return path
 
     def __repr__(self) -> str:
         return f"StippleImage({self.pixels.shape[1]}x{self.pixels.shape[0]})"
 
 
-def check_output_path(path: Path) -> str:
-    """The format for ``path``; raises before any rendering if it cannot be written."""
+def image_format(path: Path) -> str:
+    """PIL's name of the format ``path``'s suffix asks for: PNG or TIFF."""
     suffix = path.suffix.lower()
     if suffix not in OUTPUT_SUFFIXES:
         raise UsageError(f"cannot write {path}: unknown image format {suffix or '(no suffix)'!r} "
                          "(use .png, .tif or .tiff)")
+    return "PNG" if suffix == ".png" else "TIFF"
+
+
+def check_output_path(path: Path) -> str:
+    """The format for ``path``; raises before any rendering if it cannot be written."""
+    fmt = image_format(path)
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise OutputError(f"cannot write {path}: folder {folder} does not exist")
@@ -85,7 +95,7 @@ def check_output_path(path: Path) -> str:
         raise OutputError(f"cannot write {path}: it is a folder")
     if not os.access(folder, os.W_OK):
         raise OutputError(f"cannot write {path}: folder {folder} is not writable")
-    return "PNG" if suffix == ".png" else "TIFF"
+    return fmt
 
 
 def write_atomically(path: Path, data: bytes) -> None:

@@ -121,9 +121,10 @@ class Animation:
         return self.views[0].camera.size
 
     def save(self, path: str | os.PathLike, *, workers: int = 1, depth: bool = False,
-             progress: bool | Progress | None = False) -> Timings:
+             progress: bool | Progress | None = False, ray=None) -> Timings:
         """Write ``.mp4``, ``.webm``, ``.gif`` or a folder of PNG frames (by ``path``), with
-        ``workers`` processes drawing; ``depth`` also writes each frame's depth map (frame
+        ``workers`` processes drawing, or actors on a Ray cluster (``ray``: a
+        ``stipple.cluster.RayOptions``); ``depth`` also writes each frame's depth map (frame
         folders); ``progress`` as for ``render`` (a bar with frames per second and the time
         left). Returns where the time went. Nothing is left at ``path`` on failure."""
         kind = check_output(path, self.size, self.style.transparent)
@@ -135,7 +136,7 @@ class Animation:
         sink = open_output(path, kind, self.size, self.fps, len(self.views), depth=depth)
         meta = {"fps": self.fps, "size": list(self.size), "count": len(self.views)}
         return write_frames(scene, self.style, self.views, sink, meta=meta, dpi=self.dpi,
-                            workers=workers, depth=depth, progress=progress)
+                            workers=workers, depth=depth, progress=progress, ray=ray)
 
 
 def split_animation_overrides(overrides: dict[str, Any]):

@@ -154,7 +154,13 @@ def check_workers(workers: Any) -> int:
 
 
 def draw_frames(scene: Scene, style: Style, views: Sequence[View], dpi: float | None = None, *,
-           workers: int = 1, depth: bool = False) -> Iterator[Frame]:
+                workers: int = 1, depth: bool = False, ray=None) -> Iterator[Frame]:
+    """The frames in order: here, in ``workers`` processes, or on Ray (``ray``: a
+    ``stipple.cluster.RayOptions``, whose ``workers`` is the number of actors)."""
+    if ray is not None:
+        from ..cluster import frames_on_ray
+
+        return frames_on_ray(scene, style, views, dpi, depth, ray)
     workers = min(check_workers(workers), len(views))
     if workers == 1:
         return frames_here(scene, style, views, dpi, depth)
@@ -163,13 +169,15 @@ def draw_frames(scene: Scene, style: Style, views: Sequence[View], dpi: float | 
 
 def write_frames(scene: Scene, style: Style, views: Sequence[View], sink, *,
                  meta: dict[str, Any], dpi: float | None = None, workers: int = 1,
-                 depth: bool = False, progress: bool | Progress | None = None) -> Timings:
+                 depth: bool = False, progress: bool | Progress | None = None,
+                 ray=None) -> Timings:
     """Draw every view into ``sink`` (``output.open_output``) and commit it; on any error or
     Ctrl-C the sink is aborted, leaving nothing behind. ``progress`` (``stipple.progress``)
-    shows the frames done, the frames per second and the time left."""
+    shows the frames done, the frames per second and the time left; ``ray`` (a
+    ``stipple.cluster.RayOptions``) draws them on Ray."""
     timings = Timings()
     start = time.perf_counter()
-    stream = draw_frames(scene, style, views, dpi, workers=workers, depth=depth)
+    stream = draw_frames(scene, style, views, dpi, workers=workers, depth=depth, ray=ray)
     try:
         with closing(stream), progress_for(progress) as shown, \
                 shown.task("frames", total=len(views)) as bar:
