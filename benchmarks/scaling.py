@@ -89,12 +89,18 @@ def shell_loop_turntable(source: Path, out: Path) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    global ITEMS, FRAMES
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("-o", "--output", type=Path, help="also write the JSON here")
     parser.add_argument("--repeat", type=int, default=1, help="interleaved rounds")
     parser.add_argument("--cases", default="batch,animate",
                         help="batch, animate or both (comma-separated)")
+    parser.add_argument("--items", type=int, default=40,
+                        help="items of the batch (fewer: a quick check that it runs)")
+    parser.add_argument("--frames", type=int, default=120,
+                        help="frames of the turntable (fewer: a quick check)")
     args = parser.parse_args(argv)
+    ITEMS, FRAMES = args.items, args.frames
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]
 
     import ray
@@ -108,8 +114,11 @@ def main(argv: list[str] | None = None) -> int:
         "renderer": caps.renderer, "gl_version": caps.version, "cores": os.cpu_count(),
         "python": platform.python_version(), "ray": ray.__version__, "size": SIZE,
         "items": ITEMS, "frames": FRAMES, "repeat": args.repeat,
-        "command": "python benchmarks/scaling.py" + (f" --repeat {args.repeat}"
-                                                     if args.repeat != 1 else ""),
+        "command": "python benchmarks/scaling.py" + "".join(
+            f" --{name} {value}" for name, value, default in (
+                ("repeat", args.repeat, 1), ("items", args.items, 40),
+                ("frames", args.frames, 120), ("cases", args.cases, "batch,animate"))
+            if value != default),
         "timing": "wall clock of each `stipple` process (or shell loop of them) from start "
                   "to exit; Ray runs join a local two-CPU instance started beforehand",
         "load_average_at_start": load(),

@@ -336,3 +336,124 @@ def test_without_ray_installed_ray_says_how_to_install_it(capsys, monkeypatch, t
         assert err == "error: --ray needs Ray, which is not installed: pip install " \
                       "'stipple[ray]'\n"
     assert not (tmp_path / "out").exists() and not (tmp_path / "turn.gif").exists()
+
+
+# -- workers that die, Ctrl-C, the progress display ---------------------------------------------
+
+def test_a_worker_that_dies_costs_only_its_own_item(tmp_path, inputs, singles):
+    from helpers_batch import die_on_box
+    from stipple.batch import SharedOptions, gather_items, make_job
+    from stipple.batch.items import output_names
+    from stipple.batch.workers import jobs_in_processes
+
+    items = gather_items(six(inputs))
+    shared = SharedOptions(overrides={"size": "160x120", "view": "25,10", "seed": "3",
+                                      "ranges": ("600:",)})
+    jobs = [make_job(i, item, name, shared)
+            for i, (item, name) in enumerate(zip(items, output_names(items, ".png")))]
+    results = {r.index: r for r in jobs_in_processes(jobs, 2, draw=die_on_box)}
+    assert sorted(results) == list(range(6))  # every item once: none lost, none doubled
+    by_name = {Path(jobs[i].input).stem: r for i, r in results.items()}
+    assert by_name["box"].status == "failed" and "worker process drawing it died" in \
+        by_name["box"].error
+    for name in ("sphere", "torus", "stent"):
+        assert by_name[name].status == "ok" and by_name[name].data == singles[name], name
+    assert by_name["broken"].status == by_name["missing"].status == "failed"
+
+
+def test_ctrl_c_stops_the_batch_with_whole_files_and_says_so_in_the_report(tmp_path, inputs):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from PIL import Image
+
+    many = tmp_path / "many"
+    many.mkdir()
+    for i in range(40):
+        shutil.copy(inputs["sphere"], many / f"sphere-{i:02d}.ply")
+    out = tmp_path / "out"
+    process = subprocess.Popen([sys.executable, "-m", "stipple", "batch", str(many), "-o",
+                                str(out), "--size", "320x240", "--aa", "ssaa:2"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and len(list(out.glob("*.png"))) < 2:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130 and err.strip().splitlines()[-1] == "error: interrupted"
+    data = report(out)
+    assert data["interrupted"] is True
+    drawn = sorted(p.name for p in out.glob("*.png"))
+    assert 2 <= len(drawn) < 40
+    # what the report calls drawn is there (a file finished after its last rewrite may be too)
+    assert {e["output"] for e in data["items"] if e["status"] == "ok"} <= set(drawn)
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []  # no .part files
+    for name in drawn:
+        assert Image.open(out / name).size == (320, 240)
+
+
+def test_a_terminal_shows_items_per_second_and_quiet_shows_nothing(monkeypatch, capsys,
+                                                                   tmp_path, inputs):
+    import stipple.progress as progress
+
+    monkeypatch.setattr(progress, "_stderr_is_terminal", lambda: True)
+    monkeypatch.setattr(progress, "PROGRESS_AFTER_S", 0.0)
+    args = ["batch", inputs["sphere"], inputs["box"], "-o", tmp_path / "out", *SIZE]
+    code, _, err = run_cli(capsys, *args)
+    assert code == 0 and "items" in err and "/s" in err
+    code, _, err = run_cli(capsys, *args, "--quiet")
+    assert code == 0 and err == ""
+
+
+# -- the Ray scheduler, against a stand-in for Ray ----------------------------------------------
+
+class FakeRay:
+    """Just what ``stipple.cluster.stream`` calls: ``wait`` finishes a random pending task,
+    ``get`` fails for actors that are dead for good."""
+
+    class exceptions:
+        class RayActorError(Exception):
+            pass
+
+        class RayTaskError(Exception):
+            pass
+
+    def __init__(self, dead: set, seed: int = 0):
+        self.dead, self.rng, self.submitted = dead, np.random.default_rng(seed), []
+
+    def submit(self, actor, task):
+        self.submitted.append((actor, task))
+        return (actor, task, len(self.submitted))
+
+    def wait(self, refs, num_returns=1):
+        chosen = refs[int(self.rng.integers(len(refs)))]
+        return [chosen], [r for r in refs if r is not chosen]
+
+    def get(self, ref):
+        if ref[0] in self.dead:
+            raise self.exceptions.RayActorError(f"actor {ref[0]} died")
+        return f"task {ref[1]} by actor {ref[0]}"
+
+
+@pytest.mark.parametrize("ordered", [True, False])
+@pytest.mark.parametrize("dead", [set(), {0}, {0, 1, 2}], ids=["none", "one", "all"])
+def test_the_ray_scheduler_loses_and_doubles_no_task(ordered, dead):
+    from stipple.cluster import TASKS_PER_ACTOR, ActorLost, stream
+
+    for seed in range(5):
+        ray = FakeRay(dead, seed)
+        got = list(stream(ray, [0, 1, 2], 17, ray.submit, ordered=ordered))
+        indices = [index for index, _ in got]
+        assert sorted(indices) == list(range(17))  # each task once
+        if ordered:
+            assert indices == list(range(17))
+        for index, value in got:
+            if dead == {0, 1, 2}:
+                assert isinstance(value, ActorLost)
+            else:
+                assert value.startswith(f"task {index} by actor ") and \
+                    int(value.rsplit(" ", 1)[1]) not in dead
+        # a task goes out again only when its actor died: at most a few more than there are
+        assert len(ray.submitted) <= 17 + 3 * TASKS_PER_ACTOR

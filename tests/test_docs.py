@@ -23,7 +23,8 @@ def test_every_bench_region_has_its_markers_and_a_table():
     for name, path in (("bench:surface", "../README.md"), ("bench:volume", "../README.md"),
                        ("bench:animate", "../README.md"),
                        ("bench:aa", "antialiasing-and-silhouettes.md"),
-                       ("bench:volumes", "volumes.md"), ("fuzz:formats", "reliability.md"),
+                       ("bench:volumes", "volumes.md"), ("bench:scaling", "scaling.md"),
+                       ("fuzz:formats", "reliability.md"),
                        ("fuzz:summary", "../README.md")):
         text = (DOCS / path).read_text()
         start, end = text.index(f"<!-- {name} -->"), text.index(f"<!-- /{name} -->")

@@ -359,8 +359,8 @@ ANIMATE_EXAMPLES = """Examples:
               help="stored in PNG frames, and turns mm lengths into pixels")
 @click.option("--workers", default=None, metavar="N",
               help="processes drawing frames, each with its own OpenGL context; the frames "
-                   "are the same for any N [default: 1; with --ray one per free CPU of the "
-                   "cluster]")
+                   "are the same for any N [default: 1; with --ray one per CPU of the "
+                   "cluster, or per --gpus-per-worker GPUs]")
 @_ray_options
 @click.option("--depth", is_flag=True, default=False,
               help="frame folders: also write each frame's depth map (depth/0000.png, 16-bit), "
@@ -464,7 +464,8 @@ nothing to draw, OUTDIR cannot be written, no OpenGL driver, Ray missing or out 
               help="print resolution: stored in the files, and turns mm lengths into pixels")
 @click.option("--workers", default=None, metavar="N",
               help="local processes drawing, each keeping one OpenGL context from item to "
-                   "item [default: 1; with --ray one per free CPU of the cluster]")
+                   "item [default: 1; with --ray one per CPU of the cluster, or per "
+                   "--gpus-per-worker GPUs]")
 @_ray_options
 @click.option("--resume", is_flag=True, default=False,
               help="pass over items whose output exists and is newer than the input")
@@ -517,7 +518,8 @@ def batch_command(inputs: tuple[Path, ...], outdir: Path, output_format: str,
     click.echo(str(report.path))
     if report.exit_code:
         raise BatchFailed(report.summary())
-    click.echo(report.summary(), err=True)
+    if not quiet:
+        click.echo(report.summary(), err=True)
 
 
 @app.group("metrics")

@@ -41,8 +41,8 @@ START_TIMEOUT_S = 300.0
 @dataclass(frozen=True)
 class RayOptions:
     """Where and how to run on Ray: ``address`` ("auto" or HOST:PORT), GPUs per renderer,
-    and ``workers`` actors (None: as many as the cluster has free CPUs, or free GPUs over
-    ``gpus_per_worker``)."""
+    and ``workers`` actors (None: as many as the cluster has CPUs, or GPUs over
+    ``gpus_per_worker``; never more)."""
 
     address: str = "auto"
     gpus_per_worker: float = 0.0
@@ -274,6 +274,16 @@ def stream(ray, actors: list, count: int, submit: Callable[[Any, int], Any], *,
             yield next_out, held.pop(next_out)
             next_out += 1
         fill()
+    # every actor gone for good: what was not drawn is lost, and said to be, never left out
+    for task in sorted(set(retry) | set(range(next_task, count))):
+        lost = ActorLost(f"no Ray worker was left to draw it ({len(actors)} died)")
+        if not ordered:
+            yield task, lost
+            continue
+        held[task] = lost
+    while next_out in held:
+        yield next_out, held.pop(next_out)
+        next_out += 1
 
 
 # -- animations ----------------------------------------------------------------------------------

@@ -25,7 +25,7 @@ class BatchReport:
         from .. import __version__
 
         self.outdir, self.format, self.ray = outdir, fmt, ray
-        # with Ray: the actors asked for (None: one per free CPU or GPUs of the cluster)
+        # with Ray: the actors asked for (None: one per CPU, or per G GPUs, of the cluster)
         self.workers = workers if ray is None else ray.workers
         self.version = __version__
         self.entries: list[dict[str, Any]] = []

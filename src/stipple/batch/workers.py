@@ -15,7 +15,7 @@ import signal
 from collections import deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from typing import Iterator, Sequence
+from typing import Callable, Iterator, Sequence
 
 from ..errors import StippleError
 from .jobs import Job, Result, draw_job
@@ -61,8 +61,10 @@ def jobs_here(jobs: Sequence[Job]) -> Iterator[Result]:
         yield draw_job(job)
 
 
-def jobs_in_processes(jobs: Sequence[Job], workers: int) -> Iterator[Result]:
-    """Results of ``jobs`` drawn by ``workers`` processes, as they finish."""
+def jobs_in_processes(jobs: Sequence[Job], workers: int,
+                      draw: Callable[[Job], Result] = _draw_in_process) -> Iterator[Result]:
+    """Results of ``jobs`` drawn by ``workers`` processes, as they finish; ``draw`` (a
+    module-level function, run in the workers) draws one."""
     from ..animation.frames import _sigint_ignored
 
     queue = deque(jobs)
@@ -84,7 +86,7 @@ def jobs_in_processes(jobs: Sequence[Job], workers: int) -> Iterator[Result]:
                 if not suspect and deaths.get(queue[0].index):
                     break  # a suspect waits to run alone
                 job = queue.popleft()
-                pending[pool.submit(_draw_in_process, job)] = job
+                pending[pool.submit(draw, job)] = job
 
         try:
             with _sigint_ignored():
