@@ -89,8 +89,9 @@ def is_dicom_folder(folder: Path) -> bool:
         if entry.suffix == "" and looked < 4:
             looked += 1
             try:
-                if dicom.magic(entry.open("rb").read(132)):
-                    return True
+                with entry.open("rb") as stream:
+                    if dicom.magic(stream.read(132)):
+                        return True
             except OSError:
                 continue
     return False
