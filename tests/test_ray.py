@@ -166,3 +166,16 @@ def test_a_worker_killed_mid_batch_loses_and_doubles_no_file(tmp_path, local_ray
     data = report(out)
     assert data["counts"] == {"ok": 4, "failed": 2, "skipped": 0, "pending": 0}
     check_the_six(out, singles, data["items"])
+
+
+def test_an_address_where_nothing_listens_is_refused_at_once(capsys, tmp_path, inputs):
+    import socket
+
+    with socket.socket() as probe:  # a loopback port that was free a moment ago
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    code, stdout, err = run_cli(capsys, "batch", inputs["box"], "-o", tmp_path / "out",
+                                "--ray", f"127.0.0.1:{port}")
+    assert code == 2 and stdout == "" and err.count("\n") == 1
+    assert err.startswith(f"error: --ray 127.0.0.1:{port}: nothing answers there")
+    assert not (tmp_path / "out").exists()

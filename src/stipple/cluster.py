@@ -78,6 +78,8 @@ def ray_options(address: str | None, gpus_per_worker: Any = None,
         if not 0 <= gpus <= 64:
             raise UsageError(f"--gpus-per-worker must be between 0 and 64, got {gpus_per_worker}")
     import_ray()
+    if address != "auto":
+        check_reachable(address)
     return RayOptions(address, gpus, workers)
 
 
@@ -86,10 +88,27 @@ def _one_line(exc: BaseException) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
+def check_reachable(address: str, timeout_s: float = 10.0) -> None:
+    """Refuse an address where nothing listens, at once: Ray itself would retry it for
+    minutes. Addresses that are not HOST:PORT are left to Ray."""
+    import socket
+
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        return
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
+    except OSError as exc:
+        raise UsageError(f"--ray {address}: nothing answers there ({exc.strerror or exc}; is "
+                         "`ray start --head` running on that machine?)") from None
+
+
 @contextmanager
 def connected(options: RayOptions):
     """Ray, initialised for ``options`` (and shut down at the end where this started it)."""
     ray = import_ray()
+    if options.address != "auto":
+        check_reachable(options.address)
     if ray.is_initialized():
         yield ray
         return
