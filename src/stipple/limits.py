@@ -128,6 +128,7 @@ def check_volume(shape: Any, itemsize: int, source: str, max_memory: Any = None,
                  max_memory, kind)
 
 
-def check_mesh(vertices: int, faces: int, source: str, max_memory: Any = None) -> None:
+def check_mesh(vertices: int, faces: int, source: str, max_memory: Any = None,
+               kind: str = "") -> None:
     check_memory(vertices * MESH_BYTES_PER_VERTEX + faces * MESH_BYTES_PER_FACE,
-                 f"{vertices} vertices and {faces} faces", source, max_memory)
+                 f"{vertices} vertices and {faces} faces", source, max_memory, kind)

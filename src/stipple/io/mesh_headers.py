@@ -39,11 +39,11 @@ def check_mesh_file(path: Path, kind: str, max_memory: Any = None) -> None:
         _check_off(head, size, source, max_memory)
     elif kind == "STL" and _is_binary_stl(head, size):
         triangles = int.from_bytes(head[80:84], "little")
-        check_file_holds(84 + 50 * triangles, size, f"{triangles} triangles", source)
-        check_mesh(3 * triangles, triangles, source, max_memory)
+        check_file_holds(84 + 50 * triangles, size, f"{triangles} triangles", source, "STL")
+        check_mesh(3 * triangles, triangles, source, max_memory, "STL")
     else:
-        check_memory(size * MESH_BYTES_PER_FILE_BYTE, f"a {kind} file of {size} bytes", source,
-                     max_memory)
+        check_memory(size * MESH_BYTES_PER_FILE_BYTE, f"a file of {size} bytes", source,
+                     max_memory, kind)
 
 
 def _is_binary_stl(head: bytes, size: int) -> bool:
@@ -88,10 +88,10 @@ def _check_ply(head: bytes, size: int, source: str, max_memory: Any) -> None:
         need = sum(count * max(properties, 1) * 2 for _n, count, _b, properties in elements)
     else:
         need = sum(count * fixed for _n, count, fixed, _p in elements)
-    what = ", ".join(f"{count} {name}" for name, count, _b, _p in elements)
-    check_file_holds(need, body, what, source)
+    what = ", ".join(f"{count} {name} elements" for name, count, _b, _p in elements)
+    check_file_holds(need, body, what, source, "PLY")
     counts = {name: count for name, count, _b, _p in elements}
-    check_mesh(counts.get("vertex", 0), counts.get("face", 0), source, max_memory)
+    check_mesh(counts.get("vertex", 0), counts.get("face", 0), source, max_memory, "PLY")
 
 
 def _check_off(head: bytes, size: int, source: str, max_memory: Any) -> None:
@@ -113,5 +113,5 @@ def _check_off(head: bytes, size: int, source: str, max_memory: Any) -> None:
         raise InputError(f"{source}: OFF header has a negative count")
     # a vertex line holds at least "0 0 0\n", a face line "3 0 1 2\n"
     check_file_holds(6 * vertices + 8 * faces, size, f"{vertices} vertices and {faces} faces",
-                     source)
-    check_mesh(vertices, faces, source, max_memory)
+                     source, "OFF")
+    check_mesh(vertices, faces, source, max_memory, "OFF")
