@@ -1,5 +1,6 @@
-"""``stipple demo``: the built-in samples into one folder: the bunny in every preset, the stent
-CT as an iso surface and by direct volume rendering, and the skull CT as an iso surface."""
+"""``stipple demo``: the built-in samples into one folder: the bunny in every preset and as a
+turntable GIF, the stent CT as an iso surface and by direct volume rendering, and the skull CT
+as an iso surface."""
 
 from __future__ import annotations
 
@@ -12,11 +13,26 @@ from .render import render
 from .samples import SKULL_VIEW, STENT_VIEWS, bunny, skull_ct, stent_ct
 from .style import preset_names
 
+# The turntable: one turn in 60 frames at 20 per second (3 s, looping), a quarter of the
+# stills' width and height, so the GIF stays small.
+TURNTABLE = {"frames": 60, "fps": 20.0}
+TURNTABLE_NAME = "bunny-turntable.gif"
+
 
 def demo_pictures() -> list[str]:
-    """The names of the pictures ``run_demo`` writes, in order (without .png)."""
+    """The names of the stills ``run_demo`` writes, in order (without .png); the turntable
+    GIF (``TURNTABLE_NAME``) follows them."""
     return ([f"bunny-{name}" for name in preset_names()] + list(STENT_VIEWS)
             + ["skull-iso"])
+
+
+def turntable_gif(mesh, path: Path, size: tuple[int, int],
+                  progress: bool | Progress | None = False) -> Path:
+    """A looping GIF of ``mesh`` turning once about its up axis, in the default style."""
+    from .animation import animate
+
+    animate(mesh, size=size, view=(0.0, 10.0), **TURNTABLE).save(path, progress=progress)
+    return path
 
 
 def run_demo(folder: Path, size: str = "1600x1200",
@@ -30,7 +46,7 @@ def run_demo(folder: Path, size: str = "1600x1200",
         raise OutputError(f"cannot create {folder}: {exc.strerror}") from None
     written = []
     with progress_for(progress) as shown:
-        overall = shown.task("demo", total=len(demo_pictures()))
+        overall = shown.task("demo", total=len(demo_pictures()) + 1)
 
         def save(image, name: str) -> None:
             written.append(image.save(folder / f"{name}.png"))
@@ -39,6 +55,9 @@ def run_demo(folder: Path, size: str = "1600x1200",
         mesh = bunny()
         for name in preset_names():
             save(render(mesh, name, size=(width, height), progress=shown), f"bunny-{name}")
+        small = (max(16, width // 4 // 2 * 2), max(16, height // 4 // 2 * 2))
+        written.append(turntable_gif(mesh, folder / TURNTABLE_NAME, small, progress=shown))
+        overall.update(len(written))
         field = prepare_field(stent_ct())  # loaded and normalised once for both views
         for name, view in STENT_VIEWS.items():
             save(render_volume(field, size=(width, height), progress=shown, **view), name)

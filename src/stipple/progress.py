@@ -39,6 +39,12 @@ class Task:
     def __call__(self, done: float, total: float | None = None) -> None:
         self.update(done, total)
 
+    def describe(self, description: str) -> None:
+        """A new text for the line (an animation's frames per second), drawn at once."""
+        bar = self._progress._bar
+        if bar is not None:
+            bar.update(self._id, description=description, refresh=self._progress.shown)
+
     def advance(self, steps: float = 1) -> None:
         bar = self._progress._bar
         if bar is not None:

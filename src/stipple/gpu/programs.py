@@ -113,13 +113,14 @@ def emit_all(target: str = "webgl2") -> dict:
     }
 
 
-_programs: dict = {}
-
-
 def program(ctx, name: str, defines: Mapping[str, object] | None = None):
-    """The compiled program for ``name`` with ``defines``, compiled once per context."""
-    key = (id(ctx), name, tuple(sorted((defines or {}).items())))
-    cached = _programs.get(key)
+    """The compiled program for ``name`` with ``defines``, compiled once per context (and
+    released with it: ``gpu.context.release_context``)."""
+    from .context import context_cache
+
+    programs = context_cache(ctx, "programs")
+    key = (name, tuple(sorted((defines or {}).items())))
+    cached = programs.get(key)
     if cached is not None:
         return cached
     vertex = build_source(name, "vertex", "desktop", defines)
@@ -132,7 +133,7 @@ def program(ctx, name: str, defines: Mapping[str, object] | None = None):
         first = next((line for line in log if "error" in line.lower() and line[0].isdigit()),
                      log[-1] if log else type(exc).__name__)
         raise GPUError(f"shader {name} failed to compile: {first}") from None
-    _programs[key] = prog
+    programs[key] = prog
     return prog
 
 

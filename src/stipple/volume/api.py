@@ -10,11 +10,11 @@ from ..camera import Camera
 from ..errors import UsageError
 from ..image import StippleImage
 from ..progress import Progress, progress_for
-from ..render import check_dpi, resolve
+from ..render import check_dpi, draw, resolve
 from ..style import Style
 from .field import ScalarField, as_volume, prepare_field
 from .options import VolumeOptions, split_overrides
-from .renderer import VolumeRenderer
+from .renderer import VolumeScene
 
 
 def render_volume(source: Any, style: Style | str | None = None, camera: Camera | None = None,
@@ -45,25 +45,27 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
     style, camera = resolve(style, camera, **rest)
     check_dpi(dpi)
     with progress_for(progress) as shown:
-        if isinstance(source, ScalarField):
-            if any(v is not None for v in (shape, dtype, spacing, series)):
-                raise UsageError("shape, dtype, spacing and series describe a volume to load; "
-                                 "a prepared ScalarField has them already")
-            field = source
-        else:
-            with shown.task(f"loading {_name(source)}"):
-                volume = as_volume(source, shape=shape, dtype=dtype, endian=endian,
-                                   spacing=spacing, series=series, max_memory=max_memory)
-            with shown.task("preparing the volume"):
-                field = prepare_field(volume, max_memory=max_memory)
-        renderer = VolumeRenderer(None, style, camera, options, dpi, field=field)
-        try:
-            with shown.task("rendering", total=1) as task:
-                renderer.volume_pass.progress = task if shown.enabled else None
-                renderer.draw()
-                return renderer.read()
-        finally:
-            renderer.release()
+        field = as_field(source, shape=shape, dtype=dtype, endian=endian, spacing=spacing,
+                         series=series, max_memory=max_memory, progress=shown)
+        return draw(VolumeScene(field, options), style, camera, dpi, progress=shown)
+
+
+def as_field(source: Any, *, shape=None, dtype=None, endian: str = "little", spacing=None,
+             series: str | None = None, max_memory: Any = None,
+             progress: bool | Progress | None = False) -> ScalarField:
+    """A ``ScalarField`` from anything ``as_volume`` takes (loaded and prepared), or a
+    ScalarField as it is."""
+    if isinstance(source, ScalarField):
+        if any(v is not None for v in (shape, dtype, spacing, series)):
+            raise UsageError("shape, dtype, spacing and series describe a volume to load; "
+                             "a prepared ScalarField has them already")
+        return source
+    with progress_for(progress) as shown:
+        with shown.task(f"loading {_name(source)}"):
+            volume = as_volume(source, shape=shape, dtype=dtype, endian=endian,
+                               spacing=spacing, series=series, max_memory=max_memory)
+        with shown.task("preparing the volume"):
+            return prepare_field(volume, max_memory=max_memory)
 
 
 def _name(source: Any) -> str:
