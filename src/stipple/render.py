@@ -18,9 +18,12 @@ from .gpu.context import capabilities, get_context, per_sample_shading
 from .gpu.programs import column_major, set_uniforms
 from .image import StippleImage
 from .io.mesh import MeshData, load_mesh
+from .passes.dots import tile_capacity
 from .passes.gbuffer import GBuffer
+from .passes.shading import bind_dots, round_dots
 from .passes.surface_pass import SurfacePass
-from .style import Style, aa_mode, length_to_pixels, load_style, style_fields
+from .style import (DOT_PIXELS_RANGE, Style, aa_mode, length_to_pixels, load_style,
+                    style_fields)
 
 
 def resolve(style: Style | str | None = None, camera: Camera | None = None,
@@ -98,19 +101,56 @@ def check_dpi(dpi: float | None) -> None:
         raise UsageError(f"--dpi must be positive, got {dpi}")
 
 
+def dot_pixels_for(style: Style, dpi: float | None) -> float:
+    """``--dot-size`` in output pixels, refused outside 1 to 64 pixels."""
+    pixels = length_to_pixels(style.dot_size, dpi, "--dot-size")
+    lo, hi = DOT_PIXELS_RANGE
+    if not lo <= pixels <= hi:
+        raise UsageError(f"--dot-size must be {lo:g} to {hi:g} pixels, got {pixels:g} pixels")
+    return pixels
+
+
+def check_round_dot_modes(style: Style) -> None:
+    """Round dots are discs on the page: the modes that anti-alias the texel test inside it do
+    not apply to them."""
+    aa, _count = aa_mode(style.aa)
+    if aa in ("msaa", "tangent"):
+        raise UsageError(f"--aa {style.aa} cannot anti-alias round dots: use --aa analytic "
+                         "(smooth disc edges) or ssaa:K, or --dots texel")
+    if style.noise_scale is not None:
+        raise UsageError("--noise-scale sets texel dots: give --dot-size for round dots, or "
+                         "--dots texel")
+
+
+MIN_CELL_PIXELS = 2.0  # as in shaders/lib/dots.glsl
+
+
+def dot_cell(framing, radius: float, height: int) -> float:
+    """The object units of the point set's finest cells (level 0, shaders/lib/dots.glsl): the
+    power of two (over 32) that makes them about MIN_CELL_PIXELS pixels at the nearest depth the
+    object reaches, the finest cells any tone asks for there; farther parts and lighter tones
+    use the coarser levels."""
+    from .passes.shading import pixel_world
+
+    base, per_depth = pixel_world(framing.projection, height)
+    nearest = max(-framing.model_view[2, 3] - radius, framing.near)
+    world = base + per_depth * nearest
+    return float(2.0 ** np.floor(np.log2(MIN_CELL_PIXELS * world * 32.0)) / 32.0)
+
+
 def noise_scale_for(style: Style, pixels_per_unit: float, dpi: float | None) -> float:
     """Texture periods per object unit, so one texel spans ``dot_size`` pixels at the default
     framing, or ``noise_scale`` texels span the object."""
     if style.noise_scale is not None:
         texels_per_unit = style.noise_scale
     else:
-        dot_pixels = length_to_pixels(style.dot_size, dpi, "--dot-size")
-        texels_per_unit = pixels_per_unit / dot_pixels
+        texels_per_unit = pixels_per_unit / dot_pixels_for(style, dpi)
     return texels_per_unit / style.noise_res
 
 
 class PostPasses(NamedTuple):
     msaa: Any       # MultisampleResolve or None
+    dots: Any       # DotPasses or None
     silhouette: Any  # SilhouettePass or None
     ssaa: Any       # SupersampleResolve or None
 
@@ -143,6 +183,22 @@ class Renderer:
             check_multisampling(samples)
         self.line_pixels = (length_to_pixels(style.line_width, dpi, "--line-width")
                             if style.silhouettes else 0.0)
+        self.round_dots = round_dots(style)
+        self.dot_pixels = 0.0  # round dots: the diameter in G-buffer pixels
+        self.dot_cell = 0.0    # round dots: the object units of the finest cells
+        if self.round_dots:
+            check_round_dot_modes(style)
+            output_pixels = dot_pixels_for(style, dpi)
+            reference = self.framing
+            if style.dot_scaling == "object":
+                # the dots of the default framing, scaling with the object from there
+                reference = frame(camera.replace(zoom=1.0), centre, radius)
+                output_pixels *= camera.zoom
+                if not output_pixels * self.scale >= 1.0:
+                    raise UsageError(f"--dot-scaling object at --zoom {camera.zoom:g} makes "
+                                     "the dots smaller than a pixel")
+            self.dot_pixels = output_pixels * self.scale
+            self.dot_cell = dot_cell(reference, radius, self.render_size[1])
         self.gbuffer = GBuffer(self.ctx, self.render_size, samples=samples)
 
     @cached_property
@@ -153,12 +209,21 @@ class Renderer:
         from .passes.resolve_pass import MultisampleResolve, SupersampleResolve
         from .passes.silhouette_pass import SilhouettePass
 
+        from .passes.dots import DotPasses
+
         style = self.style
         samples = self.gbuffer.samples
-        msaa = silhouette = ssaa = None
+        msaa = dots = silhouette = ssaa = None
         if samples:
             msaa = MultisampleResolve(self.ctx, samples, self.render_size, style.transparent,
                                       style.silhouettes)
+        if self.round_dots:
+            from .calibration import density_table, density_texture
+
+            dots = DotPasses(self.ctx, self.render_size, self.dot_pixels,
+                             density_texture(self.ctx, density_table(style.noise, style.seed)),
+                             analytic=aa_mode(style.aa)[0] == "analytic",
+                             three_tone=style.tone == "three-tone")
         if style.silhouettes:
             # scene passes that put the view depth in the normal's alpha save a fetch per tap
             from_texture = not getattr(self.scene_pass(), "writes_view_depth", False)
@@ -167,7 +232,7 @@ class Renderer:
                                         depth_from_texture=from_texture)
         if self.scale > 1:
             ssaa = SupersampleResolve(self.ctx, self.scale, self.camera.size, style.transparent)
-        return PostPasses(msaa, silhouette, ssaa)
+        return PostPasses(msaa, dots, silhouette, ssaa)
 
     def scene_pass(self):
         raise NotImplementedError
@@ -203,15 +268,29 @@ class Renderer:
     @cached_property
     def _stages(self) -> list[tuple[str, Callable[[], None], float]]:
         # made once: the view is fixed for a renderer's life
-        msaa, silhouette, ssaa = self.post
+        msaa, dots, silhouette, ssaa = self.post
         stages = [("scene", self._scene, _megapixels(None, self.render_size))]
         # Post passes are scissored to the object's box on screen: bare paper needs no work.
         if msaa is not None:
             box = self.screen_box(margin=1)
             stages.append(("msaa_resolve", lambda box=box: msaa.render(self.gbuffer, box),
                            _megapixels(box, self.render_size)))
+        if dots is not None:
+            box = self.screen_box(margin=1)
+            fill_box = self.screen_box(margin=dots.reach + 1)
+            tiles = dots.tile_box(box)
+            tile_megapixels = tiles[2] * tiles[3] * dots.tile ** 2 / 1e6
+            stages += [
+                ("dots_compact", lambda box=box: dots.render_compact(self.gbuffer, box),
+                 tile_megapixels),
+                ("dots_thin", lambda box=box: dots.render_thin(box), tile_megapixels),
+                ("dots_fill", lambda box=fill_box: dots.render_fill(self.gbuffer, box),
+                 _megapixels(fill_box, self.render_size)),
+            ]
         if silhouette is not None:
             gbuffer = msaa.target if msaa is not None else self.gbuffer
+            if dots is not None:
+                gbuffer = dots.finished(self.gbuffer)
             box = self.screen_box(margin=sum(silhouette.reach) + 1)
             stages.append(("silhouettes",
                            lambda box=box: silhouette.render(gbuffer, self.framing, box),
@@ -219,8 +298,9 @@ class Renderer:
         if ssaa is not None:
             line_margin = sum(silhouette.reach) if silhouette is not None else 0
             box = self.screen_box(margin=line_margin + self.scale, scale=self.scale)
+            colour = dots.picture if dots is not None else self.gbuffer.colour
             stages.append(("ssaa_resolve",
-                           lambda box=box: ssaa.render(self.gbuffer.colour, box),
+                           lambda box=box: ssaa.render(colour, box),
                            _megapixels(box, self.camera.size)))
         return stages
 
@@ -231,6 +311,9 @@ class Renderer:
             # tangent-plane anti-aliasing builds its disc in object space (lib/stipple.glsl)
             view_to_object = self.framing.model_view[:3, :3].T
             set_uniforms(program, {"u_view_to_object": column_major(view_to_object)})
+            if self.round_dots:
+                bind_dots(self.ctx, program, self.style, self.framing, self.render_size,
+                          self.dot_pixels, tile_capacity(self.post.dots.tile), self.dot_cell)
         with per_sample_shading(self.ctx, self.aa_kind == "msaa"):
             scene.render(self.gbuffer, self.framing, self.noise_scale)
 
@@ -241,9 +324,11 @@ class Renderer:
 
     def output_texture(self):
         """The RGBA8 texture holding the finished picture (paper brightness, coverage)."""
-        msaa, _silhouette, ssaa = self.post
+        msaa, dots, _silhouette, ssaa = self.post
         if ssaa is not None:
             return ssaa.output
+        if dots is not None:
+            return dots.picture
         if msaa is not None:
             return msaa.target.colour
         return self.gbuffer.colour

@@ -159,6 +159,10 @@ def parse_option_fields(options: Any) -> None:
 
 
 TONES = ("stipple", "three-tone", "plain")
+DOT_KINDS = ("round", "texel")
+NOISE_KINDS = ("blue", "white")
+DOT_SCALINGS = ("screen", "object")
+DOT_PIXELS_RANGE = (1.0, 64.0)
 LIGHTING_MODELS = ("linear", "gamma")
 SHADING = ("fragment", "vertex")
 NOISE_FILTERS = ("nearest", "linear")
@@ -166,7 +170,8 @@ NOISE_FILTERS = ("nearest", "linear")
 
 @dataclass(frozen=True)
 class Style:
-    """Every parameter of the look. Defaults are the bare method of paper section 3.1."""
+    """Every parameter of the look. Defaults: round blue-noise dots of one size on the page,
+    with the linear lighting of paper section 3.1 (the ``paper`` preset is the bare method)."""
 
     tone: str = option("stipple", parse_choice(TONES),
                        "stipple: black dots; three-tone: paper, grey and ink; plain: the "
@@ -187,15 +192,30 @@ class Style:
                           "evaluate lighting per fragment or per vertex (Gouraud)", "WHERE")
     flat: bool = option(False, parse_bool, "shade with face normals instead of smooth ones",
                         negatable=True)
+    dots: str = option("round", parse_choice(DOT_KINDS),
+                       "round: discs of one size on the page, centred on points fixed to the "
+                       "object; texel: the paper's stipple test per texel of the solid noise",
+                       "KIND")
+    noise: str = option("blue", parse_choice(NOISE_KINDS),
+                        "blue: evenly spaced dots (a relaxed point set with progressive ranks, "
+                        "or a blue-noise texture for texel dots); white: independent random "
+                        "values, as in the paper", "KIND")
+    dot_scaling: str = option("screen", parse_choice(DOT_SCALINGS),
+                              "screen: dots keep their size on the page at any distance, "
+                              "added or removed as the object grows or shrinks; object: dots "
+                              "scale with the object, as in the paper", "HOW")
     noise_res: int = option(128, parse_number(int, *NOISE_RES_RANGE),
-                            "noise texture resolution N (N^3 texels, 8..256)", "N")
+                            "texel dots: noise texture resolution N (N^3 texels, 8..256)", "N")
     noise_filter: str = option("nearest", parse_choice(NOISE_FILTERS),
-                               "noise texture filtering", "FILTER")
+                               "texel dots: noise texture filtering", "FILTER")
     noise_scale: float | None = option(None, parse_number(float, 0.0, 1e6, lo_open=True),
-                                       "texels across the object; overrides --dot-size", "TEXELS")
-    dot_size: float | str = option(1.5, parse_length,
-                                   "size of one noise texel on screen at the default framing, in "
-                                   "pixels or with a unit (0.2mm, needs --dpi)", "LENGTH")
+                                       "texel dots: texels across the object; overrides "
+                                       "--dot-size", "TEXELS")
+    dot_size: float | str = option(3.0, parse_length,
+                                   "round dots: the diameter of a dot; texel dots: one noise "
+                                   "texel (at the default framing with --dot-scaling object); in "
+                                   "pixels (1 to 64) or with a unit (0.3mm, needs --dpi)",
+                                   "LENGTH")
     seed: int = option(0, parse_number(int, 0, 2**32 - 1), "noise seed", "SEED")
     transparent: bool = option(False, parse_bool, "transparent background instead of white paper",
                                negatable=True)

@@ -13,3 +13,7 @@ SMOOTHED = 4      # the blurred copy normals are taken from
 SOURCE = 4        # a resolve's input colour (post passes only: never beside SMOOTHED)
 NORMAL = 5        # G-buffer normal and view depth
 DEPTH = 6         # G-buffer depth
+POINTS = 7        # the round-dot point set
+DOT_DENSITY = 8   # the round-dot tone calibration
+DOT_RECORDS = 9   # the G-buffer's dot target (post passes)
+DOT_TILES = 10    # the round-dot tiles (post passes)

@@ -1,20 +1,28 @@
 """What every pass that shades and stipples shares, surfaces and volumes alike: the compile-time
-switches of a style, the lighting uniforms, and the binding of the noise textures."""
+switches of a style, the lighting uniforms, the binding of the noise textures, and for round
+dots the point set, the tone calibration and the view they are placed in."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from ..gpu import units
-from ..gpu.programs import set_uniforms
+from ..gpu.programs import column_major, set_uniforms
 from ..noise import noise_textures
 from ..style import Style, aa_mode
+
+
+def round_dots(style: Style) -> bool:
+    """Whether the scene pass leaves dot records for the round-dot passes."""
+    return style.dots == "round" and style.tone != "plain"
 
 
 def style_defines(style: Style) -> dict[str, object]:
     """Compile-time switches for a style, shared by every pass that shades and stipples."""
     aa, count = aa_mode(style.aa)
+    dots = round_dots(style)
     return {
+        "DOTS_ROUND": dots,
         "GAMMA_LIGHTING": style.lighting == "gamma",
         "NOISE_LINEAR": style.noise_filter == "linear",
         "TONE_PLAIN": style.tone == "plain",
@@ -48,3 +56,56 @@ def bind_noise(ctx, prog, style: Style, noise_scale: float) -> None:
         cdf.use(units.NOISE_CDF)
         values.update(t_noise_cdf=units.NOISE_CDF, u_noise_cdf_size=float(cdf.width))
     set_uniforms(prog, values)
+
+
+# The point set's axes in object space: a generic rotation, so that faces along the object's axes
+# never meet the set's period along one of its own axes.
+_LATTICE_AXIS = np.array([0.31, 0.52, 0.79]) / np.linalg.norm([0.31, 0.52, 0.79])
+_LATTICE_ANGLE = 0.93
+
+
+def lattice_rotation() -> np.ndarray:
+    """Object axes -> point-set axes (Rodrigues' formula for the fixed axis and angle)."""
+    k = np.array([[0.0, -_LATTICE_AXIS[2], _LATTICE_AXIS[1]],
+                  [_LATTICE_AXIS[2], 0.0, -_LATTICE_AXIS[0]],
+                  [-_LATTICE_AXIS[1], _LATTICE_AXIS[0], 0.0]])
+    return np.eye(3) + np.sin(_LATTICE_ANGLE) * k + (1 - np.cos(_LATTICE_ANGLE)) * (k @ k)
+
+
+def pixel_world(projection: np.ndarray, height: int) -> tuple[float, float]:
+    """Object units one pixel spans at view depth z, as (x, y) in x + y z: the camera is rigid,
+    so camera units are object units."""
+    if projection[3, 2] != 0:  # perspective: 2 tan(fov/2) z / height
+        return 0.0, float(2.0 / (projection[1, 1] * height))
+    return float(2.0 / (projection[1, 1] * height)), 0.0
+
+
+def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], dot_pixels: float,
+              capacity: float, cell: float) -> None:
+    """Bind what the round-dot search (lib/dots.glsl) reads for one view on a ``size`` target
+    with dots ``dot_pixels`` across; ``capacity``: the dots per pixel the dot passes hold;
+    ``cell``: the object units of the point set's finest cells."""
+    from ..calibration import density_table, density_texture
+    from ..pointset import point_texture
+
+    point_texture(ctx, style.noise, style.seed).use(units.POINTS)
+    density_texture(ctx, density_table(style.noise, style.seed)).use(units.DOT_DENSITY)
+    set_uniforms(prog, {"t_dot_density": units.DOT_DENSITY})
+    model_view = framing.model_view
+    inverse = np.linalg.inv(model_view)
+    if framing.projection[3, 2] != 0:
+        eye = (*inverse[:3, 3], 1.0)
+    else:
+        forward = inverse[:3, :3] @ np.array([0.0, 0.0, -1.0])
+        eye = (*(forward / np.linalg.norm(forward)), 0.0)
+    set_uniforms(prog, {
+        "t_points": units.POINTS, "t_dot_density": units.DOT_DENSITY,
+        "u_object_to_clip": column_major(framing.projection @ model_view),
+        "u_screen_size": (float(size[0]), float(size[1])),
+        "u_eye": tuple(float(v) for v in eye),
+        "u_pixel_world": pixel_world(framing.projection, size[1]),
+        "u_lattice": column_major(lattice_rotation()),
+        "u_dot_diameter": float(dot_pixels),
+        "u_dot_capacity": float(capacity),
+        "u_cell": float(cell),
+    })

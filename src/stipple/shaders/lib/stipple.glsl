@@ -29,6 +29,7 @@ float tone_test(float noise, float shade) {
 }
 
 #include "lib/noise.glsl"
+#include "lib/view_to_object.glsl"
 
 // -- Anti-aliasing inside the stipple test (paper section 3.2 and beyond) --------------------
 // Each mode averages stipple tests whose noise values are independent and uniform, with
@@ -38,7 +39,6 @@ float tone_test(float noise, float shade) {
 #if defined AA_TANGENT
 // Object-space anti-aliasing (paper section 3.2): AA_SAMPLES stipple tests on a disc in the
 // tangent plane, all with the fragment's own shade (the surface taken as locally planar).
-uniform mat3 u_view_to_object;  // camera-space directions to object space (for normals: MV^T)
 uniform float u_aa_radius;      // disc radius in noise coordinate units (texels / N)
 
 float tangent_plane_paper(vec3 coord, vec3 normal, float shade) {

@@ -2,7 +2,7 @@
 // writes the G-buffer the post passes read (paper section 4): colour, camera-space normal, depth.
 
 #include "lib/lighting.glsl"
-#include "lib/stipple.glsl"
+#include "lib/gbuffer.glsl"
 
 uniform mat4 u_model_view;
 uniform mat4 u_projection;
@@ -34,9 +34,6 @@ in vec3 v_normal;
 in float v_shade;
 in float v_distance;  // view depth, -z in camera space
 
-layout(location = 0) out vec4 o_colour;
-layout(location = 1) out vec4 o_normal;
-
 void main() {
     vec3 normal = normalize(v_normal);
     // Open meshes show their inside; light it as if it faced us.
@@ -48,10 +45,9 @@ void main() {
 #else
     float shade = illumination(normal);
 #endif
-    float paper = stippled_paper(v_object_pos, normal, shade);
-    o_colour = vec4(vec3(paper), 1.0);
     // the view depth rides in the normal's alpha (0 on paper): the silhouette pass reads one
     // texel per neighbour instead of two
-    o_normal = vec4(normal, v_distance);
+    write_gbuffer(stipple_point(v_object_pos, normal, shade, v_distance), 1.0, normal,
+                  v_distance);
 }
 #endif

@@ -19,7 +19,7 @@
 // hold something this mode draws, 0: nothing), from a min/max grid computed on the CPU.
 
 #include "lib/lighting.glsl"
-#include "lib/stipple.glsl"
+#include "lib/gbuffer.glsl"
 
 #define MAX_RANGES 8
 
@@ -59,9 +59,6 @@ uniform sampler3D t_volume;       // normalised scalar, trilinear
 uniform sampler3D t_smoothed;     // the same, blurred: normals without the scan's noise
 #endif
 uniform sampler3D t_bricks;       // occupancy, one texel per brick
-
-layout(location = 0) out vec4 o_colour;
-layout(location = 1) out vec4 o_normal;
 
 float scalar_at(vec3 tex) {
     return texture(t_volume, tex).r;
@@ -313,23 +310,22 @@ void main() {
 
     // Stippled in uniform control flow, so anti-aliasing that takes derivatives works here.
     vec3 object_pos = (u_tex_to_object * vec4(hit_tex, 1.0)).xyz;
-    float paper = stippled_paper(object_pos, normal, shade);
+    float view_depth = -(u_model_view * vec4(object_pos, 1.0)).z;
+    Stippled stippled = stipple_point(object_pos, normal, shade, view_depth);
 #if defined DVR_MODE && defined COMPOSITE
-    paper = 1.0 - accumulated + paper_sum;
+    stippled.paper = 1.0 - accumulated + paper_sum;
 #endif
     if (!hit) {
         discard;
     }
     vec4 clip = u_mvp * vec4(object_pos, 1.0);
     gl_FragDepth = clamp(0.5 * clip.z / clip.w + 0.5, 0.0, 1.0);
-    o_colour = vec4(vec3(paper), coverage);
     // the view depth rides in the normal's alpha (0: paper to the silhouette pass); in dvr only
     // where the ray reached half opacity, so faint haze draws no outline
-    float view_depth = -(u_model_view * vec4(object_pos, 1.0)).z;
 #if defined DVR_MODE
-    o_normal = vec4(normal, half_found ? view_depth : 0.0);
+    write_gbuffer(stippled, coverage, normal, half_found ? view_depth : 0.0);
 #else
-    o_normal = vec4(normal, view_depth);
+    write_gbuffer(stippled, coverage, normal, view_depth);
 #endif
 }
 #endif

@@ -1,0 +1,161 @@
+"""Round dots (``--dots round``): the G-buffer's dot records become discs on the page.
+
+The scene pass (surface or volume) leaves in its colour target the shade and, at the pixels
+around the projection of each point of the object-space set chosen for the tone, that point's
+position and priority (shaders/lib/dots.glsl). Three passes at the screen's scale follow:
+
+1. ``compact`` (tile resolution): the records of each tile of ``tile`` × ``tile`` pixels,
+   the four most needed kept, packed and sorted (shaders/lib/dot_tiles.glsl);
+2. ``thin`` (tile resolution, ``THIN_ROUNDS`` greedy rounds and a last one): a pick in priority
+   order among the twice as many dots proposed as the tone needs: a dot is kept where every
+   more needed dot within its thinning distance is dropped. This evens the spacing out and
+   undoes the squashing of object-fixed points on surfaces seen at a slant;
+3. ``fill`` (full resolution): the picture: each pixel within the radius of a kept centre is
+   ink, the rest the paper the shade asks for.
+
+Tiles are a dot diameter wide (plus one pixel for anti-aliased edges), so a pixel needs only
+four tiles to find every dot that reaches it. The tile size is a compile-time define, so every
+loop in the three shaders has a fixed length: a software rasteriser pays for a loop of varying
+length several times over. All three read only textures a WebGL2 viewer has (integer textures,
+texelFetch) and draw one full-screen triangle each.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import moderngl
+
+from ..gpu import units
+from ..gpu.programs import program, set_uniforms
+from .fullscreen import FullscreenTriangle
+from .gbuffer import GBuffer
+
+EMPTY = 0xFFFFFFFF
+THIN_ROUNDS = 3       # greedy rounds before the last one
+TILE_ROOM = 0.7       # of the four dots a tile holds, the share proposals may fill on average
+
+
+def tile_size(dot_pixels: float, analytic: bool) -> int:
+    """Pixels per tile side: a dot diameter, and one pixel for an anti-aliased edge."""
+    return max(int(math.ceil(dot_pixels + (1.0 if analytic else 0.0))), 1)
+
+
+def tile_capacity(tile: int) -> float:
+    """Dots per pixel the tiles hold with room to spare (``u_dot_capacity``)."""
+    return 4 * TILE_ROOM / (tile * tile)
+
+
+class Picture(NamedTuple):
+    """The targets the passes after the dots work on: the finished picture in place of the
+    G-buffer's colour, beside the G-buffer's normal and depth."""
+
+    colour: object
+    normal: object
+    depth: object
+
+
+class DotPasses:
+    """compact -> thin -> fill for discs of ``dot_pixels`` diameter on a target of ``size``."""
+
+    def __init__(self, ctx, size: tuple[int, int], dot_pixels: float, density, *,
+                 analytic: bool, three_tone: bool):
+        """``density``: the tone calibration's texture (stipple/calibration.py)."""
+        self.ctx, self.size = ctx, size
+        self.density = density
+        self.dot_pixels = float(dot_pixels)
+        self.tile = tile_size(dot_pixels, analytic)
+        self.tiles = (-(-size[0] // self.tile), -(-size[1] // self.tile))
+        self.ping = ctx.texture(self.tiles, 4, dtype="u4")
+        self.pong = ctx.texture(self.tiles, 4, dtype="u4")
+        self.picture = ctx.texture(size, 4, dtype="f1")
+        for texture in (self.ping, self.pong, self.picture):
+            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.targets = {id(t): ctx.framebuffer(color_attachments=[t])
+                        for t in (self.ping, self.pong, self.picture)}
+        defines = {"DOT_TILE": self.tile, "TONE_THREE": three_tone}
+        self.compact = program(ctx, "dots/compact.glsl", defines)
+        self.thin = program(ctx, "dots/thin.glsl", defines)
+        self.thin_last = program(ctx, "dots/thin.glsl", {**defines, "THIN_LAST": True})
+        self.fill = program(ctx, "dots/fill.glsl", {**defines, "AA_ANALYTIC": analytic})
+        self.triangles = {id(p): FullscreenTriangle(ctx, p)
+                          for p in (self.compact, self.thin, self.thin_last, self.fill)}
+        self.result = self.ping  # the tiles the fill reads: where the last round wrote
+
+    @property
+    def reach(self) -> int:
+        """Pixels beyond a dot centre that the fill can ink."""
+        return int(math.ceil(self.dot_pixels / 2 + 1))
+
+    def tile_box(self, box: tuple[int, int, int, int] | None) -> tuple[int, int, int, int]:
+        """The tiles holding the pixels of ``box`` (x, y, width, height), one tile around."""
+        if box is None:
+            return (0, 0, *self.tiles)
+        x0, y0 = max(box[0] // self.tile - 1, 0), max(box[1] // self.tile - 1, 0)
+        x1 = min(-(-(box[0] + box[2]) // self.tile) + 1, self.tiles[0])
+        y1 = min(-(-(box[1] + box[3]) // self.tile) + 1, self.tiles[1])
+        return (x0, y0, max(x1 - x0, 0), max(y1 - y0, 0))
+
+    def _draw(self, prog, target, box, values: dict, inputs: dict) -> None:
+        ctx = self.ctx
+        self.targets[id(target)].use()
+        ctx.scissor = box
+        for name, (texture, unit) in inputs.items():
+            texture.use(unit)
+            values[name] = unit
+        set_uniforms(prog, values)
+        self.triangles[id(prog)].render()
+        ctx.scissor = None
+
+    def _tone_values(self) -> dict:
+        self.density.use(units.DOT_DENSITY)
+        return {"u_dot_diameter": self.dot_pixels, "t_dot_density": units.DOT_DENSITY}
+
+    def render_compact(self, gbuffer: GBuffer, box=None) -> None:
+        ctx = self.ctx
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
+        for target in (self.ping, self.pong):
+            # every tile outside the box must read as empty to the passes after
+            self.targets[id(target)].use()
+            ctx.scissor = None
+            self.targets[id(target)].clear(color=(EMPTY, EMPTY, EMPTY, EMPTY))
+        self._draw(self.compact, self.ping, self.tile_box(box), self._tone_values(),
+                   {"t_colour": (gbuffer.colour, units.SOURCE),
+                    "t_normal": (gbuffer.normal, units.NORMAL)})
+
+    def render_thin(self, box=None) -> None:
+        """The thinning rounds, ping-ponging between the two tile targets."""
+        tiles = self.tile_box(box)
+        source, target = self.ping, self.pong
+        for round_index in range(THIN_ROUNDS + 1):
+            prog = self.thin_last if round_index == THIN_ROUNDS else self.thin
+            self._draw(prog, target, tiles, self._tone_values(),
+                       {"t_tiles": (source, units.DOT_TILES)})
+            source, target = target, source
+        self.result = source
+
+    def render_fill(self, gbuffer: GBuffer, box=None) -> None:
+        self.targets[id(self.picture)].use()
+        self.ctx.scissor = None
+        self.targets[id(self.picture)].clear(1.0, 1.0, 1.0, 0.0)
+        self._draw(self.fill, self.picture, box, self._tone_values(),
+                   {"t_colour": (gbuffer.colour, units.SOURCE),
+                    "t_tiles": (self.result, units.DOT_TILES)})
+
+    def finished(self, gbuffer: GBuffer) -> Picture:
+        """The picture with the G-buffer's geometry, for the silhouettes and resolves."""
+        return Picture(self.picture, gbuffer.normal, gbuffer.depth)
+
+    def read_tiles(self):
+        """The dots of the last thinning, (tiles_y, tiles_x, 4) uint32 packed as in
+        shaders/lib/dot_tiles.glsl."""
+        import numpy as np
+
+        raw = self.result.read()
+        return np.frombuffer(raw, dtype=np.uint32).reshape(self.tiles[1], self.tiles[0], 4)
+
+    def release(self) -> None:
+        for obj in (*self.triangles.values(), *self.targets.values(), self.ping, self.pong,
+                    self.picture):
+            obj.release()

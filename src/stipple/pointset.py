@@ -1,0 +1,243 @@
+"""The object-space point sets that round dots are drawn at (``--dots round``).
+
+A set is periodic: one point in each cell of a ``CELLS``³ grid, tiled through space like the
+solid noise, each with a rank. A dot is drawn at a point where the point lies in a thin slab
+around the surface and its rank is below the share of points the local tone asks for
+(``shaders/lib/dots.glsl``).
+
+The set is nested over ``LEVELS`` levels: the points of rank below ``CELLS³ / 8^l`` hold exactly
+one point in each cell of the grid coarsened ``l`` times (cells of 2^l fine cells). The shader
+searches the coarsest grid that still holds every point the tone needs, so as the object grows
+or shrinks on the page or the tone changes, the same points stay and more are added or removed
+in rank order: no scale ever swaps one set of dots for another.
+
+- ``blue``: each point jittered in its cell, then relaxed by a few rounds of repulsion kept
+  inside the cell; ranks from a periodic farthest-point order taken level by level (one new
+  point per empty coarse cell, the one farthest from all points before it), so every prefix
+  (the points drawn at a lighter tone) is itself well spaced. Slices through it at any
+  orientation, which is what a surface sees, are well spaced too (tests, docs/quality.md).
+- ``white``: each point uniform in its cell, the points of each level and their order chosen
+  at random: the baseline.
+
+Generating a blue set takes about ten seconds, so sets are cached on disk (the user cache
+folder) and the default one ships prebuilt in ``stipple/data``.
+"""
+
+from __future__ import annotations
+
+import heapq
+import os
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+CELLS = 32              # cells per side of one period
+LEVELS = 6              # grids of 32³, 16³, ... 1³ cells
+VERSION = 2             # bump when generation changes: cached files carry it in their name
+KINDS = ("blue", "white")
+RELAX_ROUNDS = 8
+RELAX_RADIUS = 1.6      # cells: neighbours closer than this push each other apart
+RELAX_STEP = 0.15
+RANK_LEVELS = 65536     # ranks and positions are stored as 16-bit integers
+
+
+def _relaxed_points(rng: np.random.Generator) -> np.ndarray:
+    from scipy.spatial import cKDTree
+
+    n = CELLS
+    cells = np.stack(np.meshgrid(np.arange(n), np.arange(n), np.arange(n), indexing="ij"),
+                     axis=-1).reshape(-1, 3).astype(np.float64)
+    points = cells + rng.random(cells.shape)
+    for _ in range(RELAX_ROUNDS):
+        tree = cKDTree(points % n, boxsize=n)
+        pairs = tree.query_pairs(RELAX_RADIUS, output_type="ndarray")
+        pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]  # an order independent of the tree
+        delta = points[pairs[:, 0]] - points[pairs[:, 1]]
+        delta -= n * np.round(delta / n)
+        length = np.linalg.norm(delta, axis=1, keepdims=True)
+        push = delta / np.maximum(length, 1e-9) * (RELAX_RADIUS - length)
+        force = np.zeros_like(points)
+        np.add.at(force, pairs[:, 0], push)
+        np.add.at(force, pairs[:, 1], -push)
+        points = np.clip(points + RELAX_STEP * force, cells, cells + 1.0 - 1e-9)
+    return points
+
+
+def _level_keys(points: np.ndarray, level: int) -> np.ndarray:
+    """The index of each point's cell in the grid coarsened ``level`` times."""
+    side = CELLS >> level
+    cell = (np.floor(points).astype(np.int64) % CELLS) >> level
+    return (cell[:, 0] * side + cell[:, 1]) * side + cell[:, 2]
+
+
+def nested_ranks(points: np.ndarray, rng: np.random.Generator, farthest: bool) -> np.ndarray:
+    """Rank indices 0..n-1, level by level from the coarsest: each level gives every empty cell
+    of its grid one point. ``farthest``: each next point is the one farthest from all points
+    ranked before it among the points of empty cells (a periodic farthest-point order kept to one
+    point per cell, with a max-heap of distances updated within the current largest one);
+    otherwise the points and their order are random."""
+    from scipy.spatial import cKDTree
+
+    n, period = len(points), float(CELLS)
+    chosen = np.zeros(n, dtype=bool)
+    order: list[int] = []
+    if not farthest:
+        for level in range(LEVELS - 1, -1, -1):
+            keys = _level_keys(points, level)
+            filled = np.zeros((CELLS >> level) ** 3, dtype=bool)
+            filled[keys[chosen]] = True
+            candidates = rng.permutation(np.nonzero(~chosen & ~filled[keys])[0])
+            _, first = np.unique(keys[candidates], return_index=True)
+            new = rng.permutation(candidates[first])
+            chosen[new] = True
+            order += new.tolist()
+        ranks = np.empty(n, dtype=np.int64)
+        ranks[np.asarray(order)] = np.arange(n)
+        return ranks
+    tree = cKDTree(points % period, boxsize=period)
+    nearest = np.full(n, np.inf)
+
+    def choose(i: int, radius: float) -> tuple[np.ndarray, np.ndarray]:
+        chosen[i] = True
+        order.append(i)
+        nearest[i] = -1.0
+        near = np.asarray(tree.query_ball_point(points[i] % period, radius), dtype=np.int64)
+        delta = points[near] - points[i]
+        delta -= period * np.round(delta / period)
+        dist2 = (delta * delta).sum(axis=1)
+        closer = dist2 < nearest[near]
+        nearest[near[closer]] = dist2[closer]
+        return near[closer], dist2[closer]
+
+    choose(int(rng.integers(n)), 2 * period)
+    for level in range(LEVELS - 1, -1, -1):
+        keys = _level_keys(points, level)
+        filled = np.zeros((CELLS >> level) ** 3, dtype=bool)
+        filled[keys[chosen]] = True
+        heap = [(-nearest[j], int(j)) for j in np.nonzero(~chosen & ~filled[keys])[0]]
+        heapq.heapify(heap)
+        # no distance grows: the largest at the start of a level bounds every update in it
+        radius = float(np.sqrt(nearest[~chosen].max())) * 1.0001 + 1e-9
+        while not filled.all():
+            negative, j = heapq.heappop(heap)
+            if chosen[j] or filled[keys[j]] or -negative != nearest[j]:
+                continue  # a stale entry
+            filled[keys[j]] = True
+            for a, d in zip(*choose(j, radius)):
+                if not chosen[a] and not filled[keys[a]]:
+                    heapq.heappush(heap, (-float(d), int(a)))
+    ranks = np.empty(n, dtype=np.int64)
+    ranks[np.asarray(order)] = np.arange(n)
+    return ranks
+
+
+def generate(kind: str, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(points, rank indices): points in cell units [0, CELLS)³, one in each cell; rank index r
+    below CELLS³ / 8^l for exactly one point in each cell of level l."""
+    if kind not in KINDS:
+        raise ValueError(f"unknown point set {kind!r}")
+    rng = np.random.default_rng([seed, CELLS, VERSION, KINDS.index(kind)])
+    if kind == "white":
+        n = CELLS
+        cells = np.stack(np.meshgrid(np.arange(n), np.arange(n), np.arange(n), indexing="ij"),
+                         axis=-1).reshape(-1, 3).astype(np.float64)
+        points = cells + rng.random(cells.shape)
+        return points, nested_ranks(points, rng, farthest=False)
+    points = _relaxed_points(rng)
+    return points, nested_ranks(points, rng, farthest=True)
+
+
+def level_depth(level: int) -> int:
+    """Where level ``level`` starts along z in the texture, which stacks the levels' grids
+    along z (32³ at z 0, 16³ at z 32, 8³ at z 48, ...)."""
+    return 2 * CELLS - (2 * CELLS >> level)
+
+
+def to_texels(points: np.ndarray, ranks: np.ndarray) -> np.ndarray:
+    """The RGBA16UI texture the shader reads, [z, y, x, 4], CELLS x CELLS x level_depth(LEVELS)
+    texels: for each cell of each level, its point's position in the cell (x, y, z) and rank,
+    each as k / 65536 (the shader adds half a step). Rank k / 65536 is rank index k / 2, so level
+    l's points are those below 65536 / 8^l."""
+    texels = np.zeros((level_depth(LEVELS), CELLS, CELLS, 4), dtype=np.uint16)
+    scale = RANK_LEVELS // len(points)
+    for level in range(LEVELS):
+        side = CELLS >> level
+        members = np.nonzero(ranks < len(points) // 8 ** level)[0]
+        cell = (np.floor(points[members]).astype(np.int64) % CELLS) >> level
+        within = (points[members] % CELLS) / (1 << level) - cell
+        z0 = level_depth(level)
+        target = texels[z0 + cell[:, 2], cell[:, 1], cell[:, 0]]
+        target[:, :3] = np.minimum(within * RANK_LEVELS, RANK_LEVELS - 1)
+        target[:, 3] = ranks[members] * scale
+        texels[z0 + cell[:, 2], cell[:, 1], cell[:, 0]] = target
+        assert len(members) == side ** 3
+    return texels
+
+
+def cache_folder() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "stipple"
+
+
+def _file_name(kind: str, seed: int) -> str:
+    return f"pointset-v{VERSION}-{kind}-{seed}.npy"
+
+
+@lru_cache(maxsize=4)
+def point_texels(kind: str, seed: int) -> np.ndarray:
+    """The texels of set ``kind`` with ``seed``: prebuilt, cached on disk, or generated (and
+    then cached, when the cache folder is writable)."""
+    name = _file_name(kind, seed)
+    prebuilt = resources.files("stipple").joinpath("data", name)
+    if prebuilt.is_file():
+        with resources.as_file(prebuilt) as path:
+            return np.load(path)
+    cached = cache_folder() / name
+    try:
+        texels = np.load(cached)
+        if texels.shape == (level_depth(LEVELS), CELLS, CELLS, 4) and texels.dtype == np.uint16:
+            return texels
+    except (OSError, ValueError):
+        pass
+    texels = to_texels(*generate(kind, seed))
+    try:
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        temporary = cached.with_name(f".{name}.{os.getpid()}.part")
+        with open(temporary, "wb") as handle:
+            np.save(handle, texels)
+        os.replace(temporary, cached)
+    except OSError:
+        pass  # a read-only home: generate again next time
+    return texels
+
+
+def decode(texels: np.ndarray, level: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """The points of level ``level`` as the shader sees them: positions in fine-cell units,
+    (n, 3) in (x, y, z) order, and ranks in (0, 1)."""
+    side = CELLS >> level
+    z0 = level_depth(level)
+    grid = texels[z0:z0 + side, :side, :side].astype(np.float64)
+    z, y, x = np.meshgrid(np.arange(side), np.arange(side), np.arange(side), indexing="ij")
+    corner = np.stack([x, y, z], axis=-1).astype(np.float64)
+    points = (corner + (grid[..., :3] + 0.5) / RANK_LEVELS) * (1 << level)
+    ranks = (grid[..., 3] + 0.5) / RANK_LEVELS
+    return points.reshape(-1, 3), ranks.reshape(-1)
+
+
+_textures: dict = {}
+
+
+def point_texture(ctx, kind: str, seed: int):
+    """The set as an RGBA16UI 3D texture, uploaded once per context."""
+    key = (id(ctx), kind, seed)
+    texture = _textures.get(key)
+    if texture is None:
+        import moderngl
+
+        texture = ctx.texture3d((CELLS, CELLS, level_depth(LEVELS)), 4,
+                                point_texels(kind, seed).tobytes(), dtype="u2")
+        texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        _textures[key] = texture
+    return texture

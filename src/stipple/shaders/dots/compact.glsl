@@ -1,0 +1,47 @@
+// Round dots, pass 1 of 3 (passes/dots.py): the dot records the scene pass left in the colour
+// target (lib/dots.glsl) gathered into tiles, the four most needed of each tile kept, all
+// undecided for the thinning. A record may sit in any of the pixels around its centre, so the
+// pixels one beyond the tile are read too, and a dot belongs to the tile its centre lies in.
+// Drawn at tile resolution: one fragment per tile.
+
+#include "lib/fullscreen.glsl"
+
+#if defined FRAGMENT_SHADER
+#include "lib/dot_tiles.glsl"
+
+uniform sampler2D t_colour;  // the scene pass's colour: shade, dot record, coverage
+uniform sampler2D t_normal;
+
+layout(location = 0) out uvec4 o_tile;
+
+void main() {
+    ivec2 tile = ivec2(gl_FragCoord.xy);
+    ivec2 origin = tile * DOT_TILE;
+    ivec2 last = textureSize(t_colour, 0) - 1;
+    // the thinning distance from the tone at the tile's middle: the spacing the tone wants
+    ivec2 middle = min(origin + DOT_TILE / 2, last);
+    float wanted = dots_wanted(texelFetch(t_colour, middle, 0).r,
+                               abs(texelFetch(t_normal, middle, 0).z));
+    float thinning = min(DOT_THIN_SPACING / sqrt(max(wanted, 1.0e-6)) / u_dot_diameter,
+                         DOT_THIN_MAX);
+    uvec4 kept = uvec4(DOT_EMPTY);
+    for (int y = -1; y <= DOT_TILE; ++y) {
+        for (int x = -1; x <= DOT_TILE; ++x) {
+            ivec2 pixel = origin + ivec2(x, y);
+            vec4 record = texelFetch(t_colour, clamp(pixel, ivec2(0), last), 0);
+            float code = floor(record.b * 255.0 + 0.5);
+            vec2 offset = (vec2(floor(code / 16.0), mod(code, 16.0)) + 0.5) / 8.0 - 0.5;
+            vec2 in_tile = vec2(pixel - origin) + offset;
+            bool mine = record.g > 0.0 && pixel == clamp(pixel, ivec2(0), last)
+                     && all(greaterThanEqual(in_tile, vec2(0.0)))
+                     && all(lessThan(in_tile, vec2(TILE)));
+            if (mine) {
+                float priority = 255.0 - floor(record.g * 255.0 + 0.5);
+                kept = insert_dot(kept, pack_dot(priority, dots_are_grey(record.r), thinning,
+                                                 in_tile));
+            }
+        }
+    }
+    o_tile = kept;
+}
+#endif

@@ -1,0 +1,77 @@
+// Dot centres gathered into tiles of DOT_TILE x DOT_TILE pixels, up to four per tile, for the
+// round-dot passes (passes/dots.py). A tile is a uvec4 of packed dots sorted ascending, empty
+// slots DOT_EMPTY last. A packed dot, from the top bit down:
+//   priority code (8 bits: 0 the most needed dot, 255 empty) | grey (1) |
+//   thinning distance (5: 0..31 of DOT_THIN_MAX diameters) | y (8) | x (8) | state (2),
+// the centre in 1/256 of the tile; state 0 undecided, 1 kept, 2 dropped (dots/thin.glsl).
+// The bits above the state are the dot's key: sorting by it sorts by priority, and the other
+// bits break ties, so two different dots never compare equal. DOT_TILE is a define, so every
+// loop over a tile has a fixed length.
+
+#include "lib/dot_tone.glsl"
+
+const float TILE = float(DOT_TILE);
+const uint DOT_EMPTY = 0xFFFFFFFFu;
+const uint DOT_UNDECIDED = 0u;
+const uint DOT_KEPT = 1u;
+const uint DOT_DROPPED = 2u;
+
+uint pack_dot(float code, bool grey, float thinning, vec2 in_tile) {
+    uvec2 position = uvec2(clamp(floor(in_tile / TILE * 256.0), 0.0, 255.0));
+    uint distance = uint(clamp(floor(thinning / DOT_THIN_MAX * 31.0 + 0.5), 0.0, 31.0));
+    return (uint(code) << 24) | (uint(grey) << 23) | (distance << 18)
+         | (position.y << 10) | (position.x << 2);
+}
+
+uint dot_key(uint dot) {
+    return dot >> 2;
+}
+
+uint dot_state(uint dot) {
+    return dot & 3u;
+}
+
+uint with_state(uint dot, uint state) {
+    return (dot & ~3u) | state;
+}
+
+// The centre of a packed dot of tile ``tile``, in pixels of the target.
+vec2 dot_centre(uint dot, ivec2 tile) {
+    vec2 position = vec2(float((dot >> 2) & 255u), float((dot >> 10) & 255u)) + 0.5;
+    return (vec2(tile) + position / 256.0) * TILE;
+}
+
+bool dot_is_grey(uint dot) {
+    return ((dot >> 23) & 1u) == 1u;
+}
+
+// The thinning distance in pixels.
+float dot_reach(uint dot) {
+    return float((dot >> 18) & 31u) / 31.0 * DOT_THIN_MAX * u_dot_diameter;
+}
+
+// The four lowest of ``tile`` and ``dot``, sorted; a dot already there is not added twice.
+uvec4 insert_dot(uvec4 tile, uint dot) {
+    if (any(equal(tile, uvec4(dot)))) {
+        return tile;
+    }
+    uint w = min(tile.w, dot);
+    uint z = min(tile.z, w);
+    w = max(tile.z, w);
+    uint y = min(tile.y, z);
+    z = max(tile.y, z);
+    uint x = min(tile.x, y);
+    y = max(tile.x, y);
+    return uvec4(x, y, z, w);
+}
+
+uniform highp usampler2D t_tiles;
+
+// A tile, or an empty one outside the grid.
+uvec4 tile_at(ivec2 tile) {
+    ivec2 size = textureSize(t_tiles, 0);
+    if (any(lessThan(tile, ivec2(0))) || any(greaterThanEqual(tile, size))) {
+        return uvec4(DOT_EMPTY);
+    }
+    return texelFetch(t_tiles, tile, 0);
+}

@@ -1,0 +1,56 @@
+// Round dots: how many dots a shade needs, and the paper under them. Shared by the scene search
+// (lib/dots.glsl) and the dot passes (dots/*.glsl).
+
+#include "lib/dot_format.glsl"
+
+uniform sampler2D t_dot_density;  // dots per disc area for (cover, tilt): the tone calibration
+uniform float u_dot_diameter;     // pixels
+
+const float EMPTY_SHADE = 0.985;  // from here on: paper
+const float SOLID_SHADE = 0.02;   // below: solid ink (dots would cover it all but specks)
+
+// The paper under the dots: white, the grey of three-tone's dark half, or solid ink.
+float dot_background(float shade) {
+    if (shade < SOLID_SHADE) {
+        return 0.0;
+    }
+#if defined TONE_THREE
+    return shade < 0.5 ? 0.5 : 1.0;
+#else
+    return 1.0;
+#endif
+}
+
+// Three-tone: whether the dots of this shade are grey (light half) or black (over grey).
+bool dots_are_grey(float shade) {
+#if defined TONE_THREE
+    return shade >= 0.5;
+#else
+    return false;
+#endif
+}
+
+// The share of the area the dots of this shade must cover: ink, or three-tone's grey in the
+// light half and black over the grey in the dark half, so the mean brightness is the shade.
+float dot_cover(float shade) {
+#if defined TONE_THREE
+    return shade >= 0.5 ? 2.0 * (1.0 - shade) : 1.0 - 2.0 * shade;
+#else
+    return 1.0 - shade;
+#endif
+}
+
+// Dots per disc area (lambda = density * pi r^2) that cover ``cover`` of the area on a surface
+// at ``tilt`` (|n . view|), from the calibration measured on this very point set
+// (stipple/calibration.py).
+float dots_per_area(float cover, float tilt) {
+    vec2 size = vec2(textureSize(t_dot_density, 0));
+    vec2 uv = (vec2(cover, tilt) * (size - 1.0) + 0.5) / size;
+    return texture(t_dot_density, uv).r;
+}
+
+// The dots wanted per pixel on the page for ``shade`` at ``tilt``.
+float dots_wanted(float shade, float tilt) {
+    return dots_per_area(dot_cover(shade), tilt) / (0.7853982 * u_dot_diameter * u_dot_diameter);
+}
+

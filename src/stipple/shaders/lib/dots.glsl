@@ -1,0 +1,127 @@
+// Round dots (--dots round), the scene-pass half: which dot centre, if any, this pixel holds.
+//
+// Dot centres are points of a periodic object-space set (stipple/pointset.py: one point per
+// cell of a 32^3 grid, ranked), so dots stay fixed to the object. A point becomes a dot where
+//   - it lies in a slab around the surface, measured along the view ray: the projected density
+//     of such points is then the same at any tilt of the surface, and the slab is thinner than
+//     the spacing of the points drawn, so two dots are never close on the page though far apart
+//     in depth;
+//   - its rank is below the share of points the local tone needs.
+// A point is decided by the pixels around its own projection, with their surface, shade and
+// tilt, so a dot is drawn whole or not at all (deciding per pixel of a disc splits discs on
+// curved surfaces). The passes in passes/dots.py turn the records into discs of one size.
+//
+// Constant dot size at any distance: the set is nested (level l holds the points of rank below
+// 1/8^l, one per cell of 2^l fine cells), and each pixel searches the coarsest level that
+// still holds every point its tone needs. The points drawn depend only on the rank threshold,
+// which varies smoothly with the screen footprint and the tone: as the object grows or
+// shrinks on the page, dots are added or removed in rank order, never shrunk, grown or swapped.
+//
+// Written for a software rasteriser as much as for a GPU: every pixel runs the same fixed
+// sequence (four steps along the slab), with no loops of varying length.
+
+#include "lib/dot_tone.glsl"
+#include "lib/view_to_object.glsl"
+
+uniform highp usampler3D t_points;  // RGBA16UI: position in the cell (xyz / 65536), rank; the
+                                    // levels' grids stacked along z (pointset.level_depth)
+uniform mat4 u_object_to_clip;
+uniform vec2 u_screen_size;         // pixels of the target the scene pass draws
+uniform vec4 u_eye;                 // object space: the eye (w = 1), or the unit view direction (w = 0)
+uniform vec2 u_pixel_world;         // object units one pixel spans at view depth z: x + y z
+uniform mat3 u_lattice;             // object axes -> point-set axes (a generic rotation)
+uniform float u_cell;               // object units of a level-0 cell
+uniform float u_dot_capacity;       // dots per pixel the tiles of passes/dots.py hold with room
+
+const int DOT_LEVELS = 6;             // grids of 32^3 ... 1^3 cells
+const float SLAB_RATIO = 0.6;         // slab thickness over the spacing of the points drawn
+const float MIN_CELL_PIXELS = 2.0;    // finer cells cost more than they give: thicken the slab
+const float MAX_SLAB_CELLS = 1.6;     // the four steps along the slab cover this many cells
+
+// One cell of the search: the cell's point becomes this pixel's record if it is the most needed
+// point so far that projects within a pixel of this pixel's centre, lies in the slab, and ranks
+// below ``threshold``. (Points near a pixel's edge are found by two to four pixels: the copies
+// are identical and the compaction keeps one.)
+void visit_cell(inout vec3 best, ivec3 cell, bool reached, int level, float cell_size,
+                vec3 object_pos, vec3 ray, float half_slab, float threshold) {
+    int side = int(DOT_CELLS) >> level;
+    ivec3 wrapped = cell & (side - 1);
+    int depth = 2 * int(DOT_CELLS) - (2 * int(DOT_CELLS) >> level);
+    uvec4 texel = texelFetch(t_points, ivec3(wrapped.xy, wrapped.z + depth), 0);
+    float rank = (float(texel.w) + 0.5) / 65536.0;
+    vec3 lattice = vec3(cell) + (vec3(texel.xyz) + 0.5) / 65536.0;
+    vec3 point = (lattice * cell_size) * u_lattice;  // rotated back: R^T v
+    vec4 clip = u_object_to_clip * vec4(point, 1.0);
+    vec2 local = (clip.xy / clip.w * 0.5 + 0.5) * u_screen_size - floor(gl_FragCoord.xy);
+    bool near = all(greaterThan(local, vec2(-0.5))) && all(lessThan(local, vec2(1.5)));
+    float priority = rank / threshold;
+    bool take = reached && near && rank < threshold && priority < best.x
+             && abs(dot(point - object_pos, ray)) <= half_slab;
+    // the centre, quantised to 1/8 pixel, as the same code from whichever pixel finds it
+    vec2 code = floor((local + 0.5) * 8.0);
+    best = take ? vec3(priority, code) : best;
+}
+
+// The dot record of this pixel: (priority code 1..255, or 0 for none; offset code), for the
+// colour target's green and blue (lib/gbuffer.glsl). The priority code is 255 - 254 q, q the
+// rank over the threshold; the offset code holds the centre in 1/8 pixel from -0.5 to 1.5 of
+// this pixel along x (high four bits) and y.
+vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
+    if (shade >= EMPTY_SHADE || shade < SOLID_SHADE) {
+        return vec2(0.0);
+    }
+    vec3 ray = u_eye.w > 0.5 ? normalize(object_pos - u_eye.xyz) : u_eye.xyz;
+    // the tilt to the optical axis stands in for the tilt to this pixel's ray (within a few
+    // per cent at the field of view of a drawing), a normalisation cheaper
+    float wanted = dots_wanted(shade, abs(normal.z));
+    // propose more than wanted for the thinning to pick from (dots/thin.glsl), room allowing
+    float density = wanted * clamp(u_dot_capacity / wanted, 1.0, DOT_EXCESS);
+    float pixel_world = u_pixel_world.x + u_pixel_world.y * view_depth;
+    // The cell for which a slab SLAB_RATIO cells thick gives the density with every point:
+    // n = a (w / s)^2. A level of cells half to once that size draws from an eighth to all of
+    // its points, each prefix of ranks well spaced, in a slab a to 2a of its cells thick.
+    float full_cell = inversesqrt(density / SLAB_RATIO) * pixel_world;
+    float slab = SLAB_RATIO * full_cell;
+    float finest = MIN_CELL_PIXELS * pixel_world;
+    // floor(log2) from the float's exponent bits: exact, and no transcendental function
+    float ratio = max(full_cell, finest) / u_cell;
+    int exponent = ((floatBitsToInt(ratio) >> 23) & 255) - 127;
+    int level = clamp(exponent, 0, DOT_LEVELS - 1);
+    float cell_size = u_cell * float(1 << level);
+    // f t = n s^3 / w^2: the share of the level's points drawn times the slab gives the density
+    float cell_pixels = cell_size / pixel_world;
+    float needed = density * cell_pixels * cell_pixels * cell_size;
+    float share = needed / slab;
+    if (share > 1.0) {  // finer cells were refused: a thicker slab instead
+        slab = min(needed, MAX_SLAB_CELLS * cell_size);
+        share = 1.0;
+    }
+    float threshold = share / float(1 << (3 * level));
+    float half_slab = 0.5 * slab;
+
+    // Walk the slab's stretch of the ray through the level's cells (3D DDA), four cells.
+    vec3 start = u_lattice * (object_pos - ray * half_slab) / cell_size;
+    vec3 along = (u_lattice * ray) * (slab / cell_size);
+    vec3 magnitude = max(abs(along), vec3(1.0e-6));
+    ivec3 step_sign = ivec3(sign(along) + vec3(equal(along, vec3(0.0))));
+    vec3 t_delta = 1.0 / magnitude;
+    ivec3 cell = ivec3(floor(start));
+    vec3 to_edge = mix(start - vec3(cell), vec3(cell) + 1.0 - start, greaterThan(along, vec3(0.0)));
+    vec3 t_next = to_edge * t_delta;
+    vec3 best = vec3(2.0, 0.0, 0.0);
+    float t = 0.0;
+    for (int i = 0; i < 4; ++i) {
+        visit_cell(best, cell, t <= 1.0, level, cell_size, object_pos, ray, half_slab,
+                   threshold);
+        bool by_x = t_next.x <= t_next.y && t_next.x <= t_next.z;
+        bool by_y = !by_x && t_next.y <= t_next.z;
+        vec3 axis = vec3(by_x, by_y, !by_x && !by_y);
+        t = dot(t_next, axis);
+        cell += ivec3(axis) * step_sign;
+        t_next += axis * t_delta;
+    }
+    if (best.x > 1.0) {
+        return vec2(0.0);
+    }
+    return vec2(255.0 - floor(best.x * 254.0 + 0.5), best.y * 16.0 + best.z) / 255.0;
+}
