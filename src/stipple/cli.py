@@ -3,7 +3,8 @@ Python API, and maps errors to exit codes.
 
 Exit codes: 0 success; 1 an internal error (a bug: please report it); 2 a usage error (bad flag
 or option value, unknown style); 3 bad input data (missing, unknown format, corrupt, empty or
-degenerate); 4 no usable OpenGL driver; 5 the output cannot be written.
+degenerate, or a header announcing more than the file or memory holds); 4 no usable OpenGL
+driver; 5 the output cannot be written; 130 interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
@@ -15,50 +16,127 @@ from typing import Any
 import click
 
 from . import __version__
+from .bench import CASES
 from .camera import camera_fields
-from .errors import StippleError, UsageError
-from .style import option_flag, preset_description, preset_names, style_fields
-from .volume import volume_fields
+from .errors import StippleError, UsageError, VolumeWarning
+from .options import option_flag
+from .style import preset_description, preset_names, style_fields
+from .volume.options import volume_fields
 
 EXIT_CODES_HELP = ("Exit codes: 0 ok, 2 usage error, 3 bad input data, 4 no OpenGL driver, "
-                   "5 cannot write the output, 1 internal error.")
+                   "5 cannot write the output, 130 interrupted, 1 internal error.")
 
 
 def _shown_default(default: Any) -> str:
     """A field's default as --help shows it: vectors as -1,1,1, sizes as 1600x1200."""
     if default is None:
         return ""
+    if isinstance(default, bool):
+        return "on" if default else "off"
     if isinstance(default, tuple):
         if all(isinstance(v, float) for v in default):
             return ",".join(f"{v:g}" for v in default)
         return "x".join(str(v) for v in default)
+    if isinstance(default, float):
+        return f"{default:g}"
     return str(default)
 
 
-def _field_options(fields: dict, skip: tuple[str, ...] = (), defaults: dict | None = None):
+def _peek_style(args: list[str]) -> str | None:
+    """The --style a command line names, read before click parses it: --help is eager and is
+    handled before --style, yet its defaults should be the style's."""
+    for i, arg in enumerate(args):
+        if arg == "--style" and i + 1 < len(args):
+            return args[i + 1]
+        if arg.startswith("--style="):
+            return arg.split("=", 1)[1]
+    return None
+
+
+class FieldOption(click.Option):
+    """A flag made from an option field; its --help default is the value of the style the
+    command line names (``--style charcoal --help`` shows charcoal's values)."""
+
+    def __init__(self, *args, field_help: str, field_name: str, default_of, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.field_help, self.field_name, self.default_of = field_help, field_name, default_of
+
+    def get_help_record(self, ctx):
+        shown = _shown_default(self.default_of(ctx, self.field_name))
+        self.help = self.field_help + (f" [default: {shown}]" if shown else "")
+        return super().get_help_record(ctx)
+
+
+def _style_default(ctx, name: str) -> Any:
+    from .style import load_style
+
+    try:
+        style = load_style(ctx.meta.get("stipple.style"))
+    except StippleError:  # a bad --style is reported when the command runs, not in --help
+        style = load_style(None)
+    return getattr(style, name)
+
+
+class GroupedCommand(click.Command):
+    """A command whose --help lists its flags in groups (``groups``: title and flag names,
+    in order; the rest under "Other options") and whose --help defaults follow --style."""
+
+    def __init__(self, *args, groups: tuple[tuple[str, tuple[str, ...]], ...] = (), **kwargs):
+        super().__init__(*args, **kwargs)
+        self.groups = groups
+
+    def parse_args(self, ctx, args):
+        ctx.meta["stipple.style"] = _peek_style(args)
+        return super().parse_args(ctx, args)
+
+    def format_options(self, ctx, formatter):
+        help_option = self.get_help_option(ctx)
+        records = {("help" if p is help_option else p.name): p.get_help_record(ctx)
+                   for p in self.get_params(ctx) if isinstance(p, click.Option)}
+        placed: set[str] = set()
+        for title, names in self.groups:
+            rows = [records[n] for n in names if records.get(n)]
+            placed.update(names)
+            if rows:
+                with formatter.section(title):
+                    formatter.write_dl(rows)
+        rest = [r for n, r in records.items() if r and n not in placed]
+        if rest:
+            with formatter.section("Other options" if self.groups else "Options"):
+                formatter.write_dl(rest)
+
+
+def _field_options(fields: dict, skip: tuple[str, ...] = (), defaults: dict | None = None,
+                   style_defaults: bool | None = None):
     """click options generated from dataclass fields, so flags and Style never drift apart.
 
     Every option defaults to None, meaning "as the style or preset says"; ``defaults`` names
-    the defaults a command shows where they differ from the field's (volumes: --up z)."""
+    the defaults a command shows where they differ from the field's (volumes: --up z);
+    ``style_defaults`` (by default: when the fields are Style's) shows the values of the
+    style the command line names (under a GroupedCommand) or of the default style."""
+    if style_defaults is None:
+        style_defaults = set(fields) <= set(style_fields())
     decorators = []
     for name, f in fields.items():
         if name in skip:
             continue
         meta = f.metadata
         flag = option_flag(f)
-        default = (defaults or {}).get(name, f.default)
-        shown = _shown_default(default)
-        help_text = meta["help"] + (f" [default: {shown}]" if shown and not meta["negatable"]
-                                    else "")
+        if style_defaults:
+            default_of = _style_default
+        else:
+            shown = (defaults or {}).get(name, f.default)
+            default_of = (lambda ctx, _name, shown=shown: shown)
+        common = dict(cls=FieldOption, field_help=meta["help"], field_name=name,
+                      default_of=default_of, default=None)
         if meta.get("negatable"):
-            decorators.append(click.option(f"{flag}/--no-{flag[2:]}", name, default=None,
-                                           help=help_text))
+            decorators.append(click.option(f"{flag}/--no-{flag[2:]}", name, **common))
         else:
             choices = getattr(meta["parse"], "choices", None)
             metavar = "|".join(choices) if choices else meta["metavar"]
             # repeatable flags (--range) collect a tuple; not given, it is empty
-            decorators.append(click.option(flag, name, default=None, metavar=metavar,
-                                           help=help_text, multiple=meta.get("multiple", False)))
+            decorators.append(click.option(flag, name, metavar=metavar,
+                                           multiple=meta.get("multiple", False), **common))
 
     def apply(func):
         for decorator in reversed(decorators):
@@ -83,8 +161,26 @@ def _dpi(value: str | None) -> float | None:
     return dpi
 
 
+def _quiet_option(func):
+    return click.option("-q", "--quiet", is_flag=True, default=False,
+                        help="no progress display on stderr (shown otherwise on a terminal, "
+                             "for runs of more than a couple of seconds)")(func)
+
+
+def _max_memory(value: str | None) -> int | None:
+    from .limits import parse_memory
+
+    return None if value is None else parse_memory(value)
+
+
 def _picture_options(func):
-    """-o, --style and --dpi: the same for every command that draws one picture."""
+    """-o, --style, --dpi, --quiet and --max-memory: the same for every command that draws
+    one picture."""
+    func = click.option("--max-memory", default=None, metavar="SIZE",
+                        help="refuse inputs whose headers announce more than SIZE (512M, 4G) "
+                             "to load and draw, before reading them [default: 80% of the "
+                             "memory available]")(func)
+    func = _quiet_option(func)
     func = click.option("--dpi", default=None, metavar="DPI",
                         help="print resolution: stored in the file, and turns mm lengths into "
                              "pixels")(func)
@@ -102,20 +198,40 @@ def app():
     """Draw 3D meshes and volumes as stipple illustrations."""
 
 
-@app.command("render", epilog=EXIT_CODES_HELP)
-@click.argument("mesh", type=click.Path(path_type=Path, dir_okay=False))
+OUTPUT_GROUP = ("output", "dpi", "transparent", "quiet", "help")
+CAMERA_GROUP = tuple(camera_fields())
+LOOK_GROUP = ("style_name",) + tuple(n for n in style_fields() if n != "transparent")
+
+RENDER_EXAMPLES = """Examples:
+
+\b
+  stipple render bunny.ply -o bunny.png --style charcoal --gamma 2.7
+  stipple render scan.stl -o print.tif --up z --dpi 600 --dot-size 0.2mm
+  stipple render mesh.obj -o soft.png --aa ssaa:3 --silhouettes
+  stipple render --style pen-ink --help     # the defaults shown are pen-ink's
+
+""" + EXIT_CODES_HELP
+
+
+@app.command("render", cls=GroupedCommand, epilog=RENDER_EXAMPLES, groups=(
+    ("Input", ("max_memory",)), ("Look", LOOK_GROUP), ("Camera", CAMERA_GROUP),
+    ("Output", OUTPUT_GROUP)))
+# a folder is refused by load_mesh, as bad input (exit 3), not by click as usage (exit 2)
+@click.argument("mesh", type=click.Path(path_type=Path))
 @_picture_options
 @_field_options(style_fields())
 @_field_options(camera_fields())
 def render_command(mesh: Path, output: Path, style_name: str | None, dpi: str | None,
-                   **options: Any):
+                   quiet: bool, max_memory: str | None, **options: Any):
     """Render a mesh file (OBJ, PLY, STL, OFF, glTF/GLB) as a stipple drawing."""
     from .image import check_output_path
     from .render import render
 
     resolution = _dpi(dpi)
+    budget = _max_memory(max_memory)
     check_output_path(output)
-    image = render(mesh, style_name, dpi=resolution, **_overrides(options))
+    image = render(mesh, style_name, dpi=resolution, progress=False if quiet else None,
+                   max_memory=budget, **_overrides(options))
     image.save(output, dpi=resolution)
     click.echo(str(output))
 
@@ -129,7 +245,24 @@ def _shape(value: str | None) -> tuple[int, int, int] | None:
     return tuple(int(p) for p in parts)
 
 
-@app.command("volume", epilog=EXIT_CODES_HELP)
+VOLUME_EXAMPLES = """Examples:
+
+\b
+  stipple volume ct.nrrd -o bone.png --range 300:
+  stipple volume ct.nii.gz -o ct.png --mode dvr --range 150:300=0.02 --range 300:=0.9
+  stipple volume dicom-folder/ -o ct.png --series 1.2.840.113619.2.1234 --range 300:
+  stipple volume scan.raw -o scan.png --shape 256,256,128 --dtype int16 --spacing 1,1,2
+  stipple volume ct.nrrd -o ct.png --style charcoal --view 30,10 --silhouettes
+
+""" + EXIT_CODES_HELP
+
+
+@app.command("volume", cls=GroupedCommand, epilog=VOLUME_EXAMPLES, groups=(
+    ("Input", ("shape", "dtype", "endian", "spacing", "series", "max_memory")),
+    ("Range: which values are drawn, and how", tuple(volume_fields())),
+    ("Camera", CAMERA_GROUP),
+    ("Look", LOOK_GROUP),
+    ("Output", OUTPUT_GROUP)))
 @click.argument("volume", type=click.Path(path_type=Path))
 @_picture_options
 @click.option("--shape", default=None, metavar="X,Y,Z",
@@ -147,7 +280,8 @@ def _shape(value: str | None) -> tuple[int, int, int] | None:
 @_field_options(camera_fields(), defaults={"up": "z"})
 def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str | None,
                    shape: str | None, dtype: str | None, endian: str, spacing: str | None,
-                   series: str | None, **options: Any):
+                   series: str | None, quiet: bool, max_memory: str | None,
+                   **options: Any):
     """Render a scalar volume (NRRD, NIfTI, a DICOM folder or file, .npy/.npz, raw) as a
     stipple drawing: an iso surface (--mode iso) or direct volume rendering (--mode dvr) over
     the scalar ranges given with --range. Scans are drawn in their LPS frame with --up z by
@@ -155,19 +289,21 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
     import warnings
 
     from .image import check_output_path
-    from .style import parse_vector
-    from .volume import VolumeWarning, render_volume
+    from .options import parse_vector
+    from .progress import Progress
+    from .volume import render_volume
 
     resolution = _dpi(dpi)
     voxel_size = None if spacing is None else parse_vector(spacing, 3, "--spacing")
+    budget = _max_memory(max_memory)
     check_output_path(output)
-    with warnings.catch_warnings():
+    with Progress(False if quiet else None) as progress, warnings.catch_warnings():
         warnings.simplefilter("always", VolumeWarning)
-        warnings.showwarning = lambda message, *_args, **_kw: click.echo(
-            f"warning: {message}", err=True)
+        warnings.showwarning = lambda message, *_args, **_kw: progress.warn(
+            f"warning: {message}")
         image = render_volume(volume, style_name, dpi=resolution, shape=_shape(shape),
                               dtype=dtype, endian=endian, spacing=voxel_size, series=series,
-                              **_overrides(options))
+                              progress=progress, max_memory=budget, **_overrides(options))
     image.save(output, dpi=resolution)
     click.echo(str(output))
 
@@ -176,12 +312,13 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
 @click.option("-o", "--output", "folder", type=click.Path(path_type=Path, file_okay=False),
               default=Path("out"), show_default=True, help="folder for the pictures")
 @click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
-def demo_command(folder: Path, size: str):
-    """Render the built-in samples: the bunny in every preset style, and the stent CT as an
-    iso surface and by direct volume rendering."""
+@_quiet_option
+def demo_command(folder: Path, size: str, quiet: bool):
+    """Render the built-in samples: the Stanford bunny in every preset style, the stent CT
+    as an iso surface and by direct volume rendering, and the skull CT as an iso surface."""
     from .demo import run_demo
 
-    for path in run_demo(folder, size):
+    for path in run_demo(folder, size, progress=False if quiet else None):
         click.echo(str(path))
 
 
@@ -199,18 +336,20 @@ def styles_command():
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
               help="also write the JSON here")
 @click.option("--case", "case", default="all", show_default=True,
-              metavar="bunny|dense|stent|volume512|all",
+              type=click.Choice(CASES + ("all",)),
               help="the built-in bunny, a 1.3-million-triangle icosphere, the stent CT "
                    "(iso and dvr), a generated 512^3 16-bit volume, or all of them")
-def bench_command(repeat: int, size: str, output: Path | None, case: str):
+@_quiet_option
+def bench_command(repeat: int, size: str, output: Path | None, case: str, quiet: bool):
     """Time the render modes (JSON with medians, spreads and ratios)."""
     import json
 
-    from .bench import CASES, run_bench
+    from .bench import run_bench
     from .image import write_atomically
 
     cases = CASES if case == "all" else (case,)
-    report = run_bench(repeat=repeat, size=size, progress=sys.stderr.isatty(), cases=cases)
+    report = run_bench(repeat=repeat, size=size, progress=False if quiet else None,
+                       cases=cases)
     text = json.dumps(report, indent=2)
     if output is not None:
         write_atomically(output, (text + "\n").encode())
@@ -222,8 +361,8 @@ def main(argv: list[str] | None = None) -> int:
         app.main(args=argv, prog_name="stipple", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return exc.exit_code
-    except click.exceptions.Abort:
-        click.echo("error: aborted", err=True)
+    except click.exceptions.Abort:  # click's name for a KeyboardInterrupt (Ctrl-C) inside it
+        click.echo("error: interrupted", err=True)
         return 130
     except click.ClickException as exc:
         # click's usage errors (unknown flag, missing argument) as one line, like ours
