@@ -1,29 +1,166 @@
 """The tone calibration of round dots: how many dots per disc area draw a given share of ink.
 
-Discs overlap, more as they get denser, and thinning drops some: the ink of ``lambda`` dots per
-disc area is not ``lambda``. The table maps (ink wanted, tilt of the surface to the view ray) to
-the ``lambda`` the shader must aim for (shaders/lib/dots.glsl, ``dots_per_area``).
+Discs overlap, more as they get denser; the thinning drops some, more on surfaces seen at a
+slant; small discs are rasterised to whole pixels. So the ink of ``lambda`` dots per disc area is
+not ``1 - exp(-lambda)`` nor anything else in closed form. It is measured instead, on the very
+point set in use: flat quads at several tilts and scales are drawn through the real pipeline
+with a table that asks every pixel for the same ``lambda``, the ink is measured, and the curve
+is inverted. The result maps (ink wanted, tilt |n . v|) to the ``lambda`` the shader aims for
+(shaders/lib/dot_tone.glsl, ``dots_per_area``).
+
+A table depends on the dot size only through rasterisation, so it is measured for a few sizes
+(``SIZES``) and interpolated in log size between them. Tables are cached on disk beside the
+point sets; those of the default set ship prebuilt.
 """
 
 from __future__ import annotations
 
+import os
+import sys
+from functools import lru_cache
+from importlib import resources
+
 import numpy as np
 
-COVER_STEPS = 65   # ink 0..1
-TILT_STEPS = 9     # |n . v| 0..1
-MAX_LAMBDA = 12.0
+from .pointset import VERSION as POINTSET_VERSION
+from .pointset import cache_folder
+
+COVER_STEPS = 65            # ink 0..1
+# |n . v| of the table's rows, 0 to 1; the first is measured at 0.12 (edge-on draws nothing)
+TILTS = np.array([0.12, 0.25, 0.5, 0.75, 1.0])
+LAMBDAS = np.geomspace(0.01, 6.0, 24)
+SIZES = (2.0, 3.0, 4.0, 6.0, 9.0, 14.0)  # dot diameters measured; larger ones use the last
+ZOOMS = (1.0, 2 ** 0.25, 2 ** 0.5, 2 ** 0.75)  # an octave of scale: every level phase
+VERSION = 1
 
 
 def poisson_table() -> np.ndarray:
-    """[tilt, cover] float32: the lambda of randomly placed discs, 1 - exp(-lambda) = ink."""
+    """[tilt, cover] float32: the lambda of randomly placed discs, 1 - exp(-lambda) = ink; the
+    first guess, and what a set's calibration replaces."""
     cover = np.linspace(0.0, 1.0, COVER_STEPS)
-    lam = -np.log(np.clip(1.0 - cover, np.exp(-MAX_LAMBDA), 1.0))
-    return np.tile(lam.astype(np.float32), (TILT_STEPS, 1))
+    lam = -np.log(np.clip(1.0 - cover, np.exp(-LAMBDAS[-1]), 1.0))
+    return np.tile(lam.astype(np.float32), (len(TILTS), 1))
 
 
-def density_table(kind: str, seed: int) -> np.ndarray:
-    """The table for point set ``kind`` with ``seed``."""
-    return poisson_table()
+def constant_table(lam: float) -> np.ndarray:
+    """A table that asks for ``lam`` dots per disc area whatever the tone: for measuring."""
+    return np.full((len(TILTS), COVER_STEPS), lam, dtype=np.float32)
+
+
+def _tilted_quad(tilt: float):
+    """A square facing the camera turned so that |n . v| = ``tilt`` (about a generic axis, so
+    the point set's axes meet it at no special angle)."""
+    from .io.mesh import mesh_from_arrays
+
+    angle = np.arccos(np.clip(tilt, 0.0, 1.0))
+    axis = np.array([0.83, 0.56, 0.0]) / np.linalg.norm([0.83, 0.56, 0.0])
+    across = np.array([-axis[1], axis[0], 0.0])
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    rotation = np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
+    # long enough across the tilt axis to fill the view once foreshortened
+    stretch = 1.0 / max(tilt, 0.1)
+    corners = np.array([s * axis + t * stretch * across
+                        for s, t in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+    return mesh_from_arrays(corners @ rotation.T, np.array([[0, 1, 2], [0, 2, 3]]),
+                            source="calibration quad")
+
+
+def measure_ink(kind: str, seed: int, dot_pixels: float, *, size: int | None = None,
+                lambdas=LAMBDAS, tilts=TILTS, zooms=ZOOMS, **style) -> np.ndarray:
+    """[tilt, lambda]: the ink drawn on flat quads when every pixel asks for ``lambda`` dots
+    per disc area, averaged over ``zooms`` (an octave of the point set's levels)."""
+    from .camera import Camera
+    from .metrics import ink_fraction
+    from .render import SurfaceRenderer, resolve
+
+    side = size or int(min(max(24 * dot_pixels, 256), 640))
+    ink = np.zeros((len(tilts), len(lambdas)))
+    for i, tilt in enumerate(tilts):
+        mesh = _tilted_quad(float(tilt))
+        # the framing fits the long quad's bounding sphere; the quad looks square: fill with it
+        fill = 1.25 * np.sqrt(1.0 + 1.0 / max(float(tilt), 0.1) ** 2)
+        for zoom in zooms:
+            camera = Camera(size=(side, side), projection="ortho", zoom=zoom * fill)
+            chosen, camera = resolve(None, camera, dots="round", noise=kind, seed=seed,
+                                     dot_size=dot_pixels, tone="stipple", ambient=0.5,
+                                     diffuse=0.0, silhouettes=False, **style)
+            margin = int(side * 0.12) + int(np.ceil(dot_pixels))  # the quad's middle
+            for j, lam in enumerate(lambdas):
+                renderer = SurfaceRenderer(mesh, chosen, camera)
+                try:
+                    renderer.dot_table = constant_table(float(lam))
+                    renderer.draw()
+                    picture = np.asarray(renderer.read())
+                finally:
+                    renderer.release()
+                region = np.zeros(picture.shape, bool)
+                region[margin:-margin, margin:-margin] = True
+                ink[i, j] += ink_fraction(picture, region) / len(zooms)
+    return ink
+
+
+def invert(ink: np.ndarray, lambdas=LAMBDAS) -> np.ndarray:
+    """[tilt, cover]: for each tilt, the lambda whose measured ink is each cover of 0..1 (the
+    measured curve made monotone, and held at its ends)."""
+    cover = np.linspace(0.0, 1.0, COVER_STEPS)
+    table = np.empty((ink.shape[0], COVER_STEPS), dtype=np.float32)
+    for i, row in enumerate(ink):
+        rising = np.maximum.accumulate(row)
+        rising = rising + np.arange(len(rising)) * 1e-9  # strictly increasing for interp
+        lam = np.interp(cover, np.concatenate([[0.0], rising]),
+                        np.concatenate([[0.0], lambdas]))
+        table[i] = lam
+    return table
+
+
+def _file_name(kind: str, seed: int, dot_pixels: float) -> str:
+    return (f"calibration-v{VERSION}-p{POINTSET_VERSION}-{kind}-{seed}-"
+            f"d{dot_pixels:g}.npy")
+
+
+@lru_cache(maxsize=32)
+def measured_table(kind: str, seed: int, dot_pixels: float) -> np.ndarray:
+    """The table of one of the ``SIZES``: prebuilt, cached, or measured now (a few seconds,
+    said on stderr) and cached."""
+    name = _file_name(kind, seed, dot_pixels)
+    prebuilt = resources.files("stipple").joinpath("data", name)
+    if prebuilt.is_file():
+        with resources.as_file(prebuilt) as path:
+            return np.load(path)
+    cached = cache_folder() / name
+    try:
+        table = np.load(cached)
+        if table.shape == (len(TILTS), COVER_STEPS):
+            return table
+    except (OSError, ValueError):
+        pass
+    if sys.stderr.isatty():
+        print(f"stipple: calibrating the tone of {kind} point set {seed} for "
+              f"{dot_pixels:g}-pixel dots (once)", file=sys.stderr)
+    table = invert(measure_ink(kind, seed, dot_pixels))
+    try:
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        temporary = cached.with_name(f".{name}.{os.getpid()}.part")
+        with open(temporary, "wb") as handle:
+            np.save(handle, table)
+        os.replace(temporary, cached)
+    except OSError:
+        pass
+    return table
+
+
+def density_table(kind: str, seed: int, dot_pixels: float) -> np.ndarray:
+    """The table for dots of ``dot_pixels`` (in the pixels they are drawn at): the measured
+    sizes either side, interpolated in log size."""
+    sizes = np.asarray(SIZES)
+    d = float(np.clip(dot_pixels, sizes[0], sizes[-1]))
+    upper = int(np.searchsorted(sizes, d))
+    if upper == 0 or sizes[upper] == d:
+        return measured_table(kind, seed, float(sizes[upper]))
+    lower = upper - 1
+    weight = (np.log(d) - np.log(sizes[lower])) / (np.log(sizes[upper]) - np.log(sizes[lower]))
+    return ((1 - weight) * measured_table(kind, seed, float(sizes[lower]))
+            + weight * measured_table(kind, seed, float(sizes[upper]))).astype(np.float32)
 
 
 _textures: dict = {}
@@ -40,5 +177,8 @@ def density_texture(ctx, table: np.ndarray):
         texture = ctx.texture((table.shape[1], table.shape[0]), 1, table.tobytes(), dtype="f4")
         texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
         texture.repeat_x = texture.repeat_y = False
+        if len(_textures) > 64:  # measuring makes many; keep the cache small
+            for old in list(_textures)[:32]:
+                _textures.pop(old).release()
         _textures[key] = texture
     return texture

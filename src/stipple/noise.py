@@ -1,13 +1,18 @@
-"""Solid noise textures (paper section 3.1-3.2): seeded, cached, uploaded once per context.
+"""Solid noise textures (paper section 3.1-3.2) for texel dots: seeded, cached, uploaded once
+per context.
 
-The texture holds independent uniform values in (0, 1), quantised to 256 levels (k + 0.5) / 256
-and stored as 8-bit texels: the stipple test's ink fraction stays within 1/512 of exact, and
-an 8-bit fetch is the cheapest a software rasteriser does. The shader maps the fetched k / 255
-back to (k + 0.5) / 256 (``lib/noise.glsl``).
+``white``: independent uniform values in (0, 1), as in the paper. ``blue``: the same levels,
+arranged so that neighbouring texels differ (spectrally shaped: repeatedly high-pass filtered
+and re-ranked into uniform levels), which spreads the texels a tone inks evenly. Either way the
+values are quantised to 256 levels (k + 0.5) / 256 and stored as 8-bit texels: the stipple
+test's ink fraction stays within 1/512 of exact, and an 8-bit fetch is the cheapest a software
+rasteriser does. The shader maps the fetched k / 255 back to (k + 0.5) / 256 (``lib/noise.glsl``).
+Blue textures take seconds to make at the larger sizes, so they are cached on disk.
 """
 
 from __future__ import annotations
 
+import os
 from functools import lru_cache
 
 import numpy as np
@@ -15,20 +20,71 @@ import numpy as np
 LEVELS = 256
 NOISE_RES_RANGE = (8, 256)
 CDF_SIZE = 1024
+KINDS = ("white", "blue")
+BLUE_VERSION = 1
+BLUE_ROUNDS = 4          # high-pass and re-rank rounds
+BLUE_CUTOFF = 0.22       # cycles per texel where the high-pass reaches 1 - 1/e
+
+
+def _uniform_levels(values: np.ndarray) -> np.ndarray:
+    """``values`` re-ranked into equally many of each of the 256 levels, as uint8."""
+    order = np.argsort(values, axis=None, kind="stable")
+    levels = np.empty(values.size, dtype=np.uint8)
+    levels[order] = (np.arange(values.size) * LEVELS // values.size).astype(np.uint8)
+    return levels.reshape(values.shape)
+
+
+def _blue_levels(res: int, rng: np.random.Generator) -> np.ndarray:
+    """Periodic 3D blue noise: white noise high-pass filtered in the frequency domain and
+    re-ranked into uniform levels, a few times over (the re-ranking puts back the low
+    frequencies it loses, less each round)."""
+    values = rng.random((res, res, res))
+    fz = np.fft.fftfreq(res)[:, None, None]
+    fy = np.fft.fftfreq(res)[None, :, None]
+    fx = np.fft.rfftfreq(res)[None, None, :]
+    high_pass = 1.0 - np.exp(-(fx * fx + fy * fy + fz * fz) / BLUE_CUTOFF ** 2)
+    for _ in range(BLUE_ROUNDS):
+        spectrum = np.fft.rfftn(values - values.mean()) * high_pass
+        shaped = np.fft.irfftn(spectrum, s=values.shape)
+        values = (_uniform_levels(shaped).astype(np.float64) + 0.5) / LEVELS
+    return _uniform_levels(values)
 
 
 @lru_cache(maxsize=4)
-def noise_levels(res: int, seed: int) -> np.ndarray:
-    """An ``res``³ uint8 array of independent uniform levels 0..255, indexed [z, y, x]."""
-    rng = np.random.default_rng([seed, res])
-    return rng.integers(0, LEVELS, size=(res, res, res), dtype=np.uint8)
+def noise_levels(res: int, seed: int, kind: str = "white") -> np.ndarray:
+    """An ``res``³ uint8 array of uniform levels 0..255, indexed [z, y, x]: independent
+    (``white``), or spectrally shaped (``blue``, cached on disk)."""
+    if kind not in KINDS:
+        raise ValueError(f"unknown noise {kind!r}")
+    if kind == "white":
+        rng = np.random.default_rng([seed, res])
+        return rng.integers(0, LEVELS, size=(res, res, res), dtype=np.uint8)
+    from .pointset import cache_folder
+
+    path = cache_folder() / f"noise-blue-v{BLUE_VERSION}-{res}-{seed}.npy"
+    try:
+        levels = np.load(path)
+        if levels.shape == (res, res, res) and levels.dtype == np.uint8:
+            return levels
+    except (OSError, ValueError):
+        pass
+    levels = _blue_levels(res, np.random.default_rng([seed, res, BLUE_VERSION]))
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        temporary = path.with_name(f".{path.name}.{os.getpid()}.part")
+        with open(temporary, "wb") as handle:
+            np.save(handle, levels)
+        os.replace(temporary, path)
+    except OSError:
+        pass
+    return levels
 
 
 @lru_cache(maxsize=4)
-def white_noise(res: int, seed: int) -> np.ndarray:
+def white_noise(res: int, seed: int, kind: str = "white") -> np.ndarray:
     """The noise values the shader sees, (k + 0.5) / 256, as float32 [z, y, x]: strictly inside
     (0, 1), so a shade of exactly 1 is all paper and exactly 0 all ink."""
-    return ((noise_levels(res, seed).astype(np.float32) + 0.5) / LEVELS).astype(np.float32)
+    return ((noise_levels(res, seed, kind).astype(np.float32) + 0.5) / LEVELS).astype(np.float32)
 
 
 def trilinear_sample(volume: np.ndarray, coords: np.ndarray) -> np.ndarray:
@@ -54,7 +110,8 @@ def trilinear_sample(volume: np.ndarray, coords: np.ndarray) -> np.ndarray:
 
 
 @lru_cache(maxsize=4)
-def linear_filter_cdf(res: int, seed: int, size: int = CDF_SIZE) -> np.ndarray:
+def linear_filter_cdf(res: int, seed: int, size: int = CDF_SIZE,
+                      kind: str = "white") -> np.ndarray:
     """CDF of the trilinearly filtered noise at uniformly random positions, on ``size`` points
     spanning [0, 1].
 
@@ -62,7 +119,7 @@ def linear_filter_cdf(res: int, seed: int, size: int = CDF_SIZE) -> np.ndarray:
     estimated from the very texture it corrects, so it also holds for small N.
     """
     rng = np.random.default_rng([seed, res, 1])
-    samples = trilinear_sample(white_noise(res, seed), rng.random((1 << 19, 3)))
+    samples = trilinear_sample(white_noise(res, seed, kind), rng.random((1 << 19, 3)))
     samples.sort()
     grid = np.linspace(0.0, 1.0, size)
     return (np.searchsorted(samples, grid, side="right") / len(samples)).astype(np.float32)
@@ -71,26 +128,40 @@ def linear_filter_cdf(res: int, seed: int, size: int = CDF_SIZE) -> np.ndarray:
 _textures: dict = {}
 
 
-def noise_textures(ctx, res: int, seed: int, linear: bool):
+def noise_sampler(ctx, linear: bool):
+    """The sampler the noise texture is read with: REPEAT, nearest or linear filtering. Sampler
+    objects leave the shared texture's own state alone."""
+    import moderngl
+
+    key = (id(ctx), "sampler", linear)
+    sampler = _textures.get(key)
+    if sampler is None:
+        filtering = moderngl.LINEAR if linear else moderngl.NEAREST
+        sampler = ctx.sampler(filter=(filtering, filtering), repeat_x=True, repeat_y=True,
+                              repeat_z=True)
+        _textures[key] = sampler
+    return sampler
+
+
+def noise_textures(ctx, res: int, seed: int, linear: bool, kind: str = "white"):
     """The 3D noise texture (and the CDF table when ``linear``), uploaded once per context.
 
     Returns ``(noise_texture, cdf_texture_or_None)``.
     """
     import moderngl
 
-    key = (id(ctx), res, seed)
+    key = (id(ctx), res, seed, kind)
     tex = _textures.get(key)
     if tex is None:
-        tex = ctx.texture3d((res, res, res), 1, noise_levels(res, seed).tobytes(), dtype="f1")
-        tex.repeat_x = tex.repeat_y = tex.repeat_z = True
+        tex = ctx.texture3d((res, res, res), 1, noise_levels(res, seed, kind).tobytes(),
+                            dtype="f1")
         _textures[key] = tex
-    tex.filter = (moderngl.LINEAR, moderngl.LINEAR) if linear else (moderngl.NEAREST, moderngl.NEAREST)
     cdf_tex = None
     if linear:
-        cdf_key = (id(ctx), res, seed, "cdf")
+        cdf_key = (id(ctx), res, seed, kind, "cdf")
         cdf_tex = _textures.get(cdf_key)
         if cdf_tex is None:
-            table = linear_filter_cdf(res, seed)
+            table = linear_filter_cdf(res, seed, kind=kind)
             cdf_tex = ctx.texture((len(table), 1), 1, table.tobytes(), dtype="f4")
             cdf_tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
             cdf_tex.repeat_x = cdf_tex.repeat_y = False

@@ -22,7 +22,7 @@ from .io.mesh import MeshData, load_mesh
 from .options import length_to_pixels
 from .passes.dots import tile_capacity
 from .passes.gbuffer import GBuffer
-from .passes.shading import bind_dots, round_dots
+from .passes.shading import bind_dots, round_dots, screen_texel_uniforms
 from .passes.surface_pass import SurfacePass
 from .progress import Progress, progress_for
 from .style import DOT_PIXELS_RANGE, Style, aa_mode, load_style, style_fields
@@ -201,6 +201,15 @@ class Renderer:
                                      "the dots smaller than a pixel")
             self.dot_pixels = output_pixels * self.scale
             self.dot_cell = dot_cell(reference, radius, self.render_size[1])
+        # texel dots of one size on the page (--dots texel --dot-scaling screen)
+        self.screen_texels = (style.dots == "texel" and style.dot_scaling == "screen"
+                              and style.noise_scale is None and style.tone != "plain")
+        self.texel_pixels = 0.0
+        if self.screen_texels:
+            if self.aa_kind in ("tangent", "analytic"):
+                raise UsageError(f"--aa {style.aa} filters texel dots at one scale: give "
+                                 "--dot-scaling object with it, or use --dots round")
+            self.texel_pixels = dot_pixels_for(style, dpi) * self.scale
         self.gbuffer = GBuffer(self.ctx, self.render_size, samples=samples)
 
     @cached_property
@@ -220,10 +229,8 @@ class Renderer:
             msaa = MultisampleResolve(self.ctx, samples, self.render_size, style.transparent,
                                       style.silhouettes)
         if self.round_dots:
-            from .calibration import density_table, density_texture
-
             dots = DotPasses(self.ctx, self.render_size, self.dot_pixels,
-                             density_texture(self.ctx, density_table(style.noise, style.seed)),
+                             self.dot_density_texture(),
                              analytic=aa_mode(style.aa)[0] == "analytic",
                              three_tone=style.tone == "three-tone")
         if style.silhouettes:
@@ -235,6 +242,19 @@ class Renderer:
         if self.scale > 1:
             ssaa = SupersampleResolve(self.ctx, self.scale, self.camera.size, style.transparent)
         return PostPasses(msaa, dots, silhouette, ssaa)
+
+    @cached_property
+    def dot_table(self):
+        """Round dots: the tone calibration of the point set in use for this dot size
+        (stipple/calibration.py); assign another table before drawing to measure one."""
+        from .calibration import density_table
+
+        return density_table(self.style.noise, self.style.seed, self.dot_pixels)
+
+    def dot_density_texture(self):
+        from .calibration import density_texture
+
+        return density_texture(self.ctx, self.dot_table)
 
     def scene_pass(self):
         raise NotImplementedError
@@ -313,9 +333,13 @@ class Renderer:
             # tangent-plane anti-aliasing builds its disc in object space (lib/stipple.glsl)
             view_to_object = self.framing.model_view[:3, :3].T
             set_uniforms(program, {"u_view_to_object": column_major(view_to_object)})
+            if self.screen_texels:
+                set_uniforms(program, screen_texel_uniforms(
+                    self.framing, self.render_size, self.texel_pixels))
             if self.round_dots:
                 bind_dots(self.ctx, program, self.style, self.framing, self.render_size,
-                          self.dot_pixels, tile_capacity(self.post.dots.tile), self.dot_cell)
+                          self.dot_pixels, tile_capacity(self.post.dots.tile), self.dot_cell,
+                          self.dot_density_texture())
         with per_sample_shading(self.ctx, self.aa_kind == "msaa"):
             scene.render(self.gbuffer, self.framing, self.noise_scale)
 

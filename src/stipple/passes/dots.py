@@ -15,7 +15,7 @@ position and priority (shaders/lib/dots.glsl). Three passes at the screen's scal
 
 Tiles are a dot diameter wide (plus one pixel for anti-aliased edges), so a pixel needs only
 four tiles to find every dot that reaches it. The tile size is a compile-time define, so every
-loop in the three shaders has a fixed length: a software rasteriser pays for a loop of varying
+loop in the three shaders has a fixed length: a software rasteriser pays for a loop of changing
 length several times over. All three read only textures a WebGL2 viewer has (integer textures,
 texelFetch) and draw one full-screen triangle each.
 """

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..gpu import units
 from ..gpu.programs import column_major, set_uniforms
-from ..noise import noise_textures
+from ..noise import noise_sampler, noise_textures
 from ..style import Style, aa_mode
 
 
@@ -23,6 +23,9 @@ def style_defines(style: Style) -> dict[str, object]:
     dots = round_dots(style)
     return {
         "DOTS_ROUND": dots,
+        # texel dots that keep their size on the page (lib/noise.glsl)
+        "NOISE_SCREEN": (style.dots == "texel" and style.dot_scaling == "screen"
+                         and style.noise_scale is None and style.tone != "plain"),
         "GAMMA_LIGHTING": style.lighting == "gamma",
         "NOISE_LINEAR": style.noise_filter == "linear",
         "TONE_PLAIN": style.tone == "plain",
@@ -45,9 +48,10 @@ def lighting_uniforms(style: Style) -> dict[str, object]:
 
 def bind_noise(ctx, prog, style: Style, noise_scale: float) -> None:
     """Bind the style's noise texture (and the CDF table for linear filtering) to ``prog``."""
-    noise, cdf = noise_textures(ctx, style.noise_res, style.seed,
-                                style.noise_filter == "linear")
+    linear = style.noise_filter == "linear"
+    noise, cdf = noise_textures(ctx, style.noise_res, style.seed, linear, style.noise)
     noise.use(units.NOISE)
+    noise_sampler(ctx, linear).use(units.NOISE)
     values = {"t_noise": units.NOISE, "u_noise_scale": noise_scale,
               # anti-aliasing (lib/stipple.glsl): texels per period, disc radius in periods
               "u_noise_res": float(style.noise_res),
@@ -56,6 +60,14 @@ def bind_noise(ctx, prog, style: Style, noise_scale: float) -> None:
         cdf.use(units.NOISE_CDF)
         values.update(t_noise_cdf=units.NOISE_CDF, u_noise_cdf_size=float(cdf.width))
     set_uniforms(prog, values)
+
+
+def screen_texel_uniforms(framing, size: tuple[int, int], texel_pixels: float) -> dict:
+    """What texel dots of one size on the page need for one view (lib/noise.glsl,
+    NOISE_SCREEN): texels ``texel_pixels`` across on a ``size`` target."""
+    return {"u_noise_depth": tuple(float(v) for v in -framing.model_view[2]),
+            "u_noise_pixel_world": pixel_world(framing.projection, size[1]),
+            "u_texel_pixels": float(texel_pixels)}
 
 
 # The point set's axes in object space: a generic rotation, so that faces along the object's axes
@@ -81,15 +93,15 @@ def pixel_world(projection: np.ndarray, height: int) -> tuple[float, float]:
 
 
 def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], dot_pixels: float,
-              capacity: float, cell: float) -> None:
+              capacity: float, cell: float, density) -> None:
     """Bind what the round-dot search (lib/dots.glsl) reads for one view on a ``size`` target
     with dots ``dot_pixels`` across; ``capacity``: the dots per pixel the dot passes hold;
-    ``cell``: the object units of the point set's finest cells."""
-    from ..calibration import density_table, density_texture
+    ``cell``: the object units of the point set's finest cells; ``density``: the tone
+    calibration's texture."""
     from ..pointset import point_texture
 
     point_texture(ctx, style.noise, style.seed).use(units.POINTS)
-    density_texture(ctx, density_table(style.noise, style.seed)).use(units.DOT_DENSITY)
+    density.use(units.DOT_DENSITY)
     set_uniforms(prog, {"t_dot_density": units.DOT_DENSITY})
     model_view = framing.model_view
     inverse = np.linalg.inv(model_view)

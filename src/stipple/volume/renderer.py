@@ -8,6 +8,8 @@ from typing import Any
 import numpy as np
 
 from ..camera import Camera, box_corners
+from ..errors import UsageError
+from ..passes.shading import round_dots
 from ..passes.volume_pass import VolumePass
 from ..render import Renderer
 from ..style import Style
@@ -27,6 +29,9 @@ class VolumeRenderer(Renderer):
         ``skip_empty=False`` samples every brick (to measure what empty-space skipping saves:
         the picture is the same)."""
         self.options = options = options if options is not None else VolumeOptions()
+        if options.composite and options.mode == "dvr" and round_dots(style):
+            raise UsageError("--composite stipples every sample with the texel test: give "
+                             "--dots texel with it (round dots draw one dot layer)")
         self.field = field if field is not None else prepare_field(as_volume(volume))
         self.mapping = resolve_mapping(options, self.field)
         sampled = occupancy(self.field, self.mapping)

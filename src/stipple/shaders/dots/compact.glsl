@@ -32,7 +32,7 @@ void main() {
             float code = floor(record.b * 255.0 + 0.5);
             vec2 offset = (vec2(floor(code / 16.0), mod(code, 16.0)) + 0.5) / 8.0 - 0.5;
             vec2 in_tile = vec2(pixel - origin) + offset;
-            bool mine = record.g > 0.0 && pixel == clamp(pixel, ivec2(0), last)
+            bool mine = record.g > 0.0 && record.a > 0.0 && pixel == clamp(pixel, ivec2(0), last)
                      && all(greaterThanEqual(in_tile, vec2(0.0)))
                      && all(lessThan(in_tile, vec2(TILE)));
             if (mine) {

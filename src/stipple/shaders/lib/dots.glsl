@@ -18,7 +18,7 @@
 // shrinks on the page, dots are added or removed in rank order, never shrunk, grown or swapped.
 //
 // Written for a software rasteriser as much as for a GPU: every pixel runs the same fixed
-// sequence (four steps along the slab), with no loops of varying length.
+// sequence (four steps along the slab), with no loops whose length differs from pixel to pixel.
 
 #include "lib/dot_tone.glsl"
 #include "lib/view_to_object.glsl"
@@ -74,8 +74,11 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
     // the tilt to the optical axis stands in for the tilt to this pixel's ray (within a few
     // per cent at the field of view of a drawing), a normalisation cheaper
     float wanted = dots_wanted(shade, abs(normal.z));
-    // propose more than wanted for the thinning to pick from (dots/thin.glsl), room allowing
-    float density = wanted * clamp(u_dot_capacity / wanted, 1.0, DOT_EXCESS);
+    // Propose more than wanted for the thinning to pick from (dots/thin.glsl), room allowing;
+    // fewer where the spacing wanted is beyond the thinning's reach, which could not thin them.
+    float reach = min(1.0, DOT_THIN_MAX * u_dot_diameter * sqrt(wanted) / DOT_THIN_SPACING);
+    float excess = 1.0 + (DOT_EXCESS - 1.0) * reach * reach;
+    float density = wanted * clamp(u_dot_capacity / wanted, 1.0, excess);
     float pixel_world = u_pixel_world.x + u_pixel_world.y * view_depth;
     // The cell for which a slab SLAB_RATIO cells thick gives the density with every point:
     // n = a (w / s)^2. A level of cells half to once that size draws from an eighth to all of

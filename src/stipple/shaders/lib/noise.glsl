@@ -3,6 +3,7 @@
 
 uniform sampler3D t_noise;
 uniform float u_noise_scale;  // texture periods per object unit
+uniform float u_noise_res;    // texels per period
 
 #if defined NOISE_LINEAR
 // Trilinear filtering averages neighbouring texels, which piles values up around 0.5 and bends
@@ -26,6 +27,46 @@ float solid_noise_at(vec3 coord) {
     return value;
 }
 
+#if defined NOISE_SCREEN
+// --dot-scaling screen for texel dots: texels keep their size on the page. The texel size an
+// object unit needs at this depth lies between two octaves of the texture (2^o and 2^(o+1)
+// object units per texel); their values are blended by where it lies, in the manner of fractal
+// solid textures (Benard et al. 2009), and the blend passed through its own CDF, so the value
+// stays uniform and the stipple test keeps its mean tone.
+uniform vec4 u_noise_depth;        // object position -> view depth: -(row 2 of the model-view)
+uniform vec2 u_noise_pixel_world;  // object units one pixel spans at view depth z: x + y z
+uniform float u_texel_pixels;      // pixels a texel spans on the page
+
+// P(a U + b V <= s) for independent uniform U, V and a + b = 1: the CDF of the blend.
+float blend_cdf(float s, float a) {
+    float lo = min(a, 1.0 - a);
+    float hi = max(a, 1.0 - a);
+    if (lo < 1.0e-3) {
+        return s;
+    }
+    if (s <= lo) {
+        return s * s / (2.0 * lo * hi);
+    }
+    if (s >= hi) {
+        return 1.0 - (1.0 - s) * (1.0 - s) / (2.0 * lo * hi);
+    }
+    return (2.0 * s - lo) / (2.0 * hi);
+}
+#endif
+
 float solid_noise(vec3 object_pos) {
+#if defined NOISE_SCREEN
+    float depth = dot(u_noise_depth, vec4(object_pos, 1.0));
+    float texel_world = (u_noise_pixel_world.x + u_noise_pixel_world.y * depth) * u_texel_pixels;
+    float level = log2(max(texel_world, 1.0e-12));
+    float octave = floor(level);
+    float weight = level - octave;
+    // another corner of the texture for every octave, so octaves never line up
+    vec3 shift = fract(octave * vec3(0.7548776662, 0.5698402910, 0.4142135624));
+    float fine = solid_noise_at(object_pos * exp2(-octave) / u_noise_res + shift);
+    float coarse = solid_noise_at(object_pos * exp2(-octave - 1.0) / u_noise_res + shift.yzx);
+    return blend_cdf((1.0 - weight) * fine + weight * coarse, weight);
+#else
     return solid_noise_at(noise_coord(object_pos));
+#endif
 }

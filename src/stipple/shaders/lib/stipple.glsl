@@ -61,7 +61,6 @@ float tangent_plane_paper(vec3 coord, vec3 normal, float shade) {
 #endif
 
 #if defined AA_ANALYTIC && defined FRAGMENT_SHADER  // derivatives exist in fragment shaders
-uniform float u_noise_res;  // texels per texture period
 
 // A stipple test that ramps from paper to ink over ``width`` of (threshold - noise), in place
 // of the step: the same tone levels as tone_test when width -> 0.
@@ -133,6 +132,8 @@ float stippled_paper(vec3 object_pos, vec3 normal, float shade) {
     return tangent_plane_paper(coord, normal, shade);
 #elif defined AA_ANALYTIC && !defined TONE_PLAIN && defined FRAGMENT_SHADER
     return analytic_paper(coord, shade);
+#elif defined NOISE_SCREEN
+    return tone_test(solid_noise(object_pos), shade);
 #else
     return tone_test(solid_noise_at(coord), shade);
 #endif

@@ -1,0 +1,37 @@
+"""Write the data stipple ships prebuilt because making it takes longer than a render: the
+default round-dot point sets (blue and white, seed 0) and their tone calibrations, into
+src/stipple/data. The files are exactly what stipple would cache on first use; run this after
+changing pointset.py or calibration.py (their VERSION numbers name the files)."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from stipple import calibration, pointset
+
+DATA = Path(__file__).resolve().parent.parent / "src" / "stipple" / "data"
+
+
+def main() -> None:
+    for old in list(DATA.glob("pointset-*.npy")) + list(DATA.glob("calibration-*.npy")):
+        old.unlink()
+    for kind in pointset.KINDS:
+        start = time.perf_counter()
+        texels = pointset.to_texels(*pointset.generate(kind, 0))
+        np.save(DATA / pointset._file_name(kind, 0), texels)
+        print(f"{kind} point set: {time.perf_counter() - start:.1f} s", file=sys.stderr)
+        pointset.point_texels.cache_clear()
+        for size in calibration.SIZES:
+            start = time.perf_counter()
+            table = calibration.invert(calibration.measure_ink(kind, 0, size))
+            np.save(DATA / calibration._file_name(kind, 0, size), table)
+            print(f"  calibration for {size:g}-pixel dots: {time.perf_counter() - start:.1f} s",
+                  file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
