@@ -17,13 +17,15 @@ DATA = Path(__file__).resolve().parent.parent / "src" / "stipple" / "data"
 
 
 def main() -> None:
-    for old in list(DATA.glob("pointset-*.npy")) + list(DATA.glob("calibration-*.npy")):
+    for old in list(DATA.glob("pointset-*")) + list(DATA.glob("calibration-*.npy")):
         old.unlink()
     for kind in pointset.KINDS:
         start = time.perf_counter()
-        texels = pointset.to_texels(*pointset.generate(kind, 0))
-        np.save(DATA / pointset._file_name(kind, 0), texels)
+        points, ranks = pointset.generate(kind, 0)
+        np.savez(DATA / pointset._file_name(kind, 0), points=points.astype(np.float32),
+                 ranks=ranks.astype(np.int32))
         print(f"{kind} point set: {time.perf_counter() - start:.1f} s", file=sys.stderr)
+        pointset.point_set.cache_clear()
         pointset.point_texels.cache_clear()
         for size in calibration.SIZES:
             start = time.perf_counter()

@@ -35,12 +35,12 @@ import numpy as np
 
 CELLS = 32              # cells per side of one period
 LEVELS = 6              # grids of 32³, 16³, ... 1³ cells
-VERSION = 2             # bump when generation changes: cached files carry it in their name
+VERSION = 3             # bump when generation changes: cached files carry it in their name
 KINDS = ("blue", "white")
 RELAX_ROUNDS = 8
 RELAX_RADIUS = 1.6      # cells: neighbours closer than this push each other apart
 RELAX_STEP = 0.15
-RANK_LEVELS = 65536     # ranks and positions are stored as 16-bit integers
+LEVEL_STEPS = 256       # positions and ranks within a level are stored as 8-bit integers
 
 
 def _relaxed_points(rng: np.random.Generator) -> np.ndarray:
@@ -156,23 +156,27 @@ def level_depth(level: int) -> int:
 
 
 def to_texels(points: np.ndarray, ranks: np.ndarray) -> np.ndarray:
-    """The RGBA16UI texture the shader reads, [z, y, x, 4], CELLS x CELLS x level_depth(LEVELS)
-    texels: for each cell of each level, its point's position in the cell (x, y, z) and rank,
-    each as k / 65536 (the shader adds half a step). Rank k / 65536 is rank index k / 2, so level
-    l's points are those below 65536 / 8^l."""
-    texels = np.zeros((level_depth(LEVELS), CELLS, CELLS, 4), dtype=np.uint16)
-    scale = RANK_LEVELS // len(points)
+    """The RGBA8 texture the shader reads, [z, y, x, 4], CELLS x CELLS x level_depth(LEVELS)
+    texels: for each cell of each level, its point's position in the cell (x, y, z) and its
+    rank within the level, each as k / 256 (the shader adds half a step). Level l holds the
+    points of rank index below n / 8^l; its rank is the rank index over n / 8^l, so the shader
+    draws a share f of a level's points where the stored rank is below f, and 8 bits resolve
+    the tone within any level. (8-bit texels are the cheapest fetch a software rasteriser
+    makes.)"""
+    texels = np.zeros((level_depth(LEVELS), CELLS, CELLS, 4), dtype=np.uint8)
     for level in range(LEVELS):
         side = CELLS >> level
-        members = np.nonzero(ranks < len(points) // 8 ** level)[0]
+        members_count = len(points) // 8 ** level
+        members = np.nonzero(ranks < members_count)[0]
+        assert len(members) == side ** 3
         cell = (np.floor(points[members]).astype(np.int64) % CELLS) >> level
         within = (points[members] % CELLS) / (1 << level) - cell
         z0 = level_depth(level)
-        target = texels[z0 + cell[:, 2], cell[:, 1], cell[:, 0]]
-        target[:, :3] = np.minimum(within * RANK_LEVELS, RANK_LEVELS - 1)
-        target[:, 3] = ranks[members] * scale
+        target = np.empty((len(members), 4), dtype=np.uint8)
+        target[:, :3] = np.minimum(within * LEVEL_STEPS, LEVEL_STEPS - 1)
+        target[:, 3] = np.minimum(ranks[members] * LEVEL_STEPS // members_count,
+                                  LEVEL_STEPS - 1)
         texels[z0 + cell[:, 2], cell[:, 1], cell[:, 0]] = target
-        assert len(members) == side ** 3
     return texels
 
 
@@ -182,47 +186,54 @@ def cache_folder() -> Path:
 
 
 def _file_name(kind: str, seed: int) -> str:
-    return f"pointset-v{VERSION}-{kind}-{seed}.npy"
+    return f"pointset-v{VERSION}-{kind}-{seed}.npz"
 
 
 @lru_cache(maxsize=4)
-def point_texels(kind: str, seed: int) -> np.ndarray:
-    """The texels of set ``kind`` with ``seed``: prebuilt, cached on disk, or generated (and
-    then cached, when the cache folder is writable)."""
+def point_set(kind: str, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(points, rank indices) of set ``kind`` with ``seed``: prebuilt, cached on disk, or
+    generated (and then cached, when the cache folder is writable)."""
     name = _file_name(kind, seed)
     prebuilt = resources.files("stipple").joinpath("data", name)
-    if prebuilt.is_file():
-        with resources.as_file(prebuilt) as path:
-            return np.load(path)
+    candidates = [prebuilt] if prebuilt.is_file() else []
     cached = cache_folder() / name
-    try:
-        texels = np.load(cached)
-        if texels.shape == (level_depth(LEVELS), CELLS, CELLS, 4) and texels.dtype == np.uint16:
-            return texels
-    except (OSError, ValueError):
-        pass
-    texels = to_texels(*generate(kind, seed))
+    candidates.append(cached)
+    for candidate in candidates:
+        try:
+            with resources.as_file(candidate) as path, np.load(path) as data:
+                points, ranks = data["points"].astype(np.float64), data["ranks"]
+            if points.shape == (CELLS ** 3, 3) and ranks.shape == (CELLS ** 3,):
+                return points, ranks
+        except (OSError, ValueError, KeyError):
+            pass
+    points, ranks = generate(kind, seed)
     try:
         cached.parent.mkdir(parents=True, exist_ok=True)
         temporary = cached.with_name(f".{name}.{os.getpid()}.part")
         with open(temporary, "wb") as handle:
-            np.save(handle, texels)
+            np.savez(handle, points=points.astype(np.float32), ranks=ranks.astype(np.int32))
         os.replace(temporary, cached)
     except OSError:
         pass  # a read-only home: generate again next time
-    return texels
+    return points.astype(np.float32).astype(np.float64), ranks
+
+
+@lru_cache(maxsize=4)
+def point_texels(kind: str, seed: int) -> np.ndarray:
+    """The texels of set ``kind`` with ``seed`` (``to_texels``)."""
+    return to_texels(*point_set(kind, seed))
 
 
 def decode(texels: np.ndarray, level: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """The points of level ``level`` as the shader sees them: positions in fine-cell units,
-    (n, 3) in (x, y, z) order, and ranks in (0, 1)."""
+    (n, 3) in (x, y, z) order, and ranks within the level in (0, 1)."""
     side = CELLS >> level
     z0 = level_depth(level)
     grid = texels[z0:z0 + side, :side, :side].astype(np.float64)
     z, y, x = np.meshgrid(np.arange(side), np.arange(side), np.arange(side), indexing="ij")
     corner = np.stack([x, y, z], axis=-1).astype(np.float64)
-    points = (corner + (grid[..., :3] + 0.5) / RANK_LEVELS) * (1 << level)
-    ranks = (grid[..., 3] + 0.5) / RANK_LEVELS
+    points = (corner + (grid[..., :3] + 0.5) / LEVEL_STEPS) * (1 << level)
+    ranks = (grid[..., 3] + 0.5) / LEVEL_STEPS
     return points.reshape(-1, 3), ranks.reshape(-1)
 
 
@@ -230,14 +241,14 @@ _textures: dict = {}
 
 
 def point_texture(ctx, kind: str, seed: int):
-    """The set as an RGBA16UI 3D texture, uploaded once per context."""
+    """The set as an RGBA8 3D texture, uploaded once per context."""
     key = (id(ctx), kind, seed)
     texture = _textures.get(key)
     if texture is None:
         import moderngl
 
         texture = ctx.texture3d((CELLS, CELLS, level_depth(LEVELS)), 4,
-                                point_texels(kind, seed).tobytes(), dtype="u2")
+                                point_texels(kind, seed).tobytes(), dtype="f1")
         texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
         _textures[key] = texture
     return texture

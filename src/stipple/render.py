@@ -124,20 +124,20 @@ def check_round_dot_modes(style: Style) -> None:
                          "--dots texel")
 
 
-MIN_CELL_PIXELS = 2.0  # as in shaders/lib/dots.glsl
+FINEST_CELL_PIXELS = 1.2  # as in shaders/lib/dots.glsl
 
 
 def dot_cell(framing, radius: float, height: int) -> float:
     """The object units of the point set's finest cells (level 0, shaders/lib/dots.glsl): the
-    power of two (over 32) that makes them about MIN_CELL_PIXELS pixels at the nearest depth the
-    object reaches, the finest cells any tone asks for there; farther parts and lighter tones
-    use the coarser levels."""
+    power of two (over 32) that makes them about FINEST_CELL_PIXELS at the nearest depth the
+    object reaches, as fine as any tone asks for there; farther parts and lighter tones use the
+    coarser levels (up to 32 times the size)."""
     from .passes.shading import pixel_world
 
     base, per_depth = pixel_world(framing.projection, height)
     nearest = max(-framing.model_view[2, 3] - radius, framing.near)
     world = base + per_depth * nearest
-    return float(2.0 ** np.floor(np.log2(MIN_CELL_PIXELS * world * 32.0)) / 32.0)
+    return float(2.0 ** np.floor(np.log2(FINEST_CELL_PIXELS * world * 32.0)) / 32.0)
 
 
 def noise_scale_for(style: Style, pixels_per_unit: float, dpi: float | None) -> float:
@@ -232,7 +232,8 @@ class Renderer:
             dots = DotPasses(self.ctx, self.render_size, self.dot_pixels,
                              self.dot_density_texture(),
                              analytic=aa_mode(style.aa)[0] == "analytic",
-                             three_tone=style.tone == "three-tone")
+                             three_tone=style.tone == "three-tone",
+                             thinned=style.noise == "blue")
         if style.silhouettes:
             # scene passes that put the view depth in the normal's alpha save a fetch per tap
             from_texture = not getattr(self.scene_pass(), "writes_view_depth", False)
@@ -299,15 +300,14 @@ class Renderer:
                            _megapixels(box, self.render_size)))
         if dots is not None:
             box = self.screen_box(margin=1)
-            fill_box = self.screen_box(margin=dots.reach + 1)
             tiles = dots.tile_box(box)
             tile_megapixels = tiles[2] * tiles[3] * dots.tile ** 2 / 1e6
             stages += [
                 ("dots_compact", lambda box=box: dots.render_compact(self.gbuffer, box),
                  tile_megapixels),
                 ("dots_thin", lambda box=box: dots.render_thin(box), tile_megapixels),
-                ("dots_fill", lambda box=fill_box: dots.render_fill(self.gbuffer, box),
-                 _megapixels(fill_box, self.render_size)),
+                ("dots_fill", lambda box=box: dots.render_fill(self.gbuffer, box),
+                 _megapixels(box, self.render_size)),
             ]
         if silhouette is not None:
             gbuffer = msaa.target if msaa is not None else self.gbuffer

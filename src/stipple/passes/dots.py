@@ -10,8 +10,8 @@ position and priority (shaders/lib/dots.glsl). Three passes at the screen's scal
    order among the twice as many dots proposed as the tone needs: a dot is kept where every
    more needed dot within its thinning distance is dropped. This evens the spacing out and
    undoes the squashing of object-fixed points on surfaces seen at a slant;
-3. ``fill`` (full resolution): the picture: each pixel within the radius of a kept centre is
-   ink, the rest the paper the shade asks for.
+3. ``fill`` (full resolution, where the scene drew): the picture: each pixel within the radius
+   of a kept centre is ink, the rest the paper the shade asks for.
 
 Tiles are a dot diameter wide (plus one pixel for anti-aliased edges), so a pixel needs only
 four tiles to find every dot that reaches it. The tile size is a compile-time define, so every
@@ -33,6 +33,7 @@ from .fullscreen import FullscreenTriangle
 from .gbuffer import GBuffer
 
 EMPTY = 0xFFFFFFFF
+BORDER = 2            # empty tiles around the grid (shaders/lib/dot_tiles.glsl)
 THIN_ROUNDS = 3       # greedy rounds before the last one
 TILE_ROOM = 0.7       # of the four dots a tile holds, the share proposals may fill on average
 
@@ -60,42 +61,43 @@ class DotPasses:
     """compact -> thin -> fill for discs of ``dot_pixels`` diameter on a target of ``size``."""
 
     def __init__(self, ctx, size: tuple[int, int], dot_pixels: float, density, *,
-                 analytic: bool, three_tone: bool):
-        """``density``: the tone calibration's texture (stipple/calibration.py)."""
+                 analytic: bool, three_tone: bool, thinned: bool = True):
+        """``density``: the tone calibration's texture (stipple/calibration.py); ``thinned``
+        False draws the dots as they fall (white noise), without the thinning rounds."""
+        self.thinned = thinned
         self.ctx, self.size = ctx, size
         self.density = density
         self.dot_pixels = float(dot_pixels)
         self.tile = tile_size(dot_pixels, analytic)
         self.tiles = (-(-size[0] // self.tile), -(-size[1] // self.tile))
-        self.ping = ctx.texture(self.tiles, 4, dtype="u4")
-        self.pong = ctx.texture(self.tiles, 4, dtype="u4")
+        bordered = (self.tiles[0] + 2 * BORDER, self.tiles[1] + 2 * BORDER)
+        self.ping = ctx.texture(bordered, 4, dtype="u4")
+        self.pong = ctx.texture(bordered, 4, dtype="u4")
         self.picture = ctx.texture(size, 4, dtype="f1")
         for texture in (self.ping, self.pong, self.picture):
             texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self.targets = {id(t): ctx.framebuffer(color_attachments=[t])
                         for t in (self.ping, self.pong, self.picture)}
-        defines = {"DOT_TILE": self.tile, "TONE_THREE": three_tone}
+        defines = {"DOT_TILE": self.tile, "TONE_THREE": three_tone,
+                   "DOTS_UNTHINNED": not thinned}
         self.compact = program(ctx, "dots/compact.glsl", defines)
         self.thin = program(ctx, "dots/thin.glsl", defines)
         self.thin_last = program(ctx, "dots/thin.glsl", {**defines, "THIN_LAST": True})
-        self.fill = program(ctx, "dots/fill.glsl", {**defines, "AA_ANALYTIC": analytic})
+        self.fill = program(ctx, "dots/fill.glsl", {**defines, "AA_ANALYTIC": analytic,
+                                                    "FULLSCREEN_FAR": True})
         self.triangles = {id(p): FullscreenTriangle(ctx, p)
                           for p in (self.compact, self.thin, self.thin_last, self.fill)}
         self.result = self.ping  # the tiles the fill reads: where the last round wrote
 
-    @property
-    def reach(self) -> int:
-        """Pixels beyond a dot centre that the fill can ink."""
-        return int(math.ceil(self.dot_pixels / 2 + 1))
-
     def tile_box(self, box: tuple[int, int, int, int] | None) -> tuple[int, int, int, int]:
-        """The tiles holding the pixels of ``box`` (x, y, width, height), one tile around."""
+        """The texels of the tiles holding the pixels of ``box`` (x, y, width, height), one
+        tile around, in the bordered tile textures."""
         if box is None:
-            return (0, 0, *self.tiles)
+            return (BORDER, BORDER, *self.tiles)
         x0, y0 = max(box[0] // self.tile - 1, 0), max(box[1] // self.tile - 1, 0)
         x1 = min(-(-(box[0] + box[2]) // self.tile) + 1, self.tiles[0])
         y1 = min(-(-(box[1] + box[3]) // self.tile) + 1, self.tiles[1])
-        return (x0, y0, max(x1 - x0, 0), max(y1 - y0, 0))
+        return (x0 + BORDER, y0 + BORDER, max(x1 - x0, 0), max(y1 - y0, 0))
 
     def _draw(self, prog, target, box, values: dict, inputs: dict) -> None:
         ctx = self.ctx
@@ -128,20 +130,46 @@ class DotPasses:
         """The thinning rounds, ping-ponging between the two tile targets."""
         tiles = self.tile_box(box)
         source, target = self.ping, self.pong
-        for round_index in range(THIN_ROUNDS + 1):
+        for round_index in range(THIN_ROUNDS + 1 if self.thinned else 0):
             prog = self.thin_last if round_index == THIN_ROUNDS else self.thin
             self._draw(prog, target, tiles, self._tone_values(),
                        {"t_tiles": (source, units.DOT_TILES)})
             source, target = target, source
         self.result = source
 
+    def fill_target(self, gbuffer: GBuffer):
+        """The picture with the scene's depth, tested but not written."""
+        key = ("fill", id(gbuffer.depth))
+        if key not in self.targets:
+            target = self.ctx.framebuffer(color_attachments=[self.picture],
+                                          depth_attachment=gbuffer.depth)
+            target.depth_mask = False
+            self.targets[key] = target
+        return self.targets[key]
+
     def render_fill(self, gbuffer: GBuffer, box=None) -> None:
-        self.targets[id(self.picture)].use()
-        self.ctx.scissor = None
-        self.targets[id(self.picture)].clear(1.0, 1.0, 1.0, 0.0)
-        self._draw(self.fill, self.picture, box, self._tone_values(),
-                   {"t_colour": (gbuffer.colour, units.SOURCE),
-                    "t_tiles": (self.result, units.DOT_TILES)})
+        """The picture, drawn only where the scene drew (the depth test lets a software
+        rasteriser skip bare paper before shading it); dots end at the outline."""
+        ctx = self.ctx
+        target = self.fill_target(gbuffer)
+        target.use()
+        ctx.scissor = None
+        target.clear(1.0, 1.0, 1.0, 0.0)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = ">"
+        try:
+            ctx.scissor = box
+            self.density.use(units.DOT_DENSITY)
+            gbuffer.colour.use(units.SOURCE)
+            self.result.use(units.DOT_TILES)
+            set_uniforms(self.fill, {"u_dot_diameter": self.dot_pixels,
+                                     "t_dot_density": units.DOT_DENSITY,
+                                     "t_colour": units.SOURCE, "t_tiles": units.DOT_TILES})
+            self.triangles[id(self.fill)].render()
+        finally:
+            ctx.scissor = None
+            ctx.depth_func = "<"
+            ctx.disable(moderngl.DEPTH_TEST)
 
     def finished(self, gbuffer: GBuffer) -> Picture:
         """The picture with the G-buffer's geometry, for the silhouettes and resolves."""
@@ -153,7 +181,9 @@ class DotPasses:
         import numpy as np
 
         raw = self.result.read()
-        return np.frombuffer(raw, dtype=np.uint32).reshape(self.tiles[1], self.tiles[0], 4)
+        bordered = np.frombuffer(raw, dtype=np.uint32).reshape(
+            self.tiles[1] + 2 * BORDER, self.tiles[0] + 2 * BORDER, 4)
+        return bordered[BORDER:-BORDER, BORDER:-BORDER]
 
     def release(self) -> None:
         for obj in (*self.triangles.values(), *self.targets.values(), self.ping, self.pong,

@@ -23,6 +23,7 @@ def style_defines(style: Style) -> dict[str, object]:
     dots = round_dots(style)
     return {
         "DOTS_ROUND": dots,
+        "DOTS_UNTHINNED": dots and style.noise == "white",
         # texel dots that keep their size on the page (lib/noise.glsl)
         "NOISE_SCREEN": (style.dots == "texel" and style.dot_scaling == "screen"
                          and style.noise_scale is None and style.tone != "plain"),

@@ -1,6 +1,6 @@
 // Round dots, pass 1 of 3 (passes/dots.py): the dot records the scene pass left in the colour
 // target (lib/dots.glsl) gathered into tiles, the four most needed of each tile kept, all
-// undecided for the thinning. A record may sit in any of the pixels around its centre, so the
+// undecided for the thinning (DOTS_UNTHINNED, white noise: all kept, and no thinning runs). A record may sit in any of the pixels around its centre, so the
 // pixels one beyond the tile are read too, and a dot belongs to the tile its centre lies in.
 // Drawn at tile resolution: one fragment per tile.
 
@@ -15,15 +15,14 @@ uniform sampler2D t_normal;
 layout(location = 0) out uvec4 o_tile;
 
 void main() {
-    ivec2 tile = ivec2(gl_FragCoord.xy);
+    ivec2 tile = this_tile();
     ivec2 origin = tile * DOT_TILE;
     ivec2 last = textureSize(t_colour, 0) - 1;
     // the thinning distance from the tone at the tile's middle: the spacing the tone wants
     ivec2 middle = min(origin + DOT_TILE / 2, last);
     float wanted = dots_wanted(texelFetch(t_colour, middle, 0).r,
                                abs(texelFetch(t_normal, middle, 0).z));
-    float thinning = min(DOT_THIN_SPACING / sqrt(max(wanted, 1.0e-6)) / u_dot_diameter,
-                         DOT_THIN_MAX);
+    float thinning = thinning_distance(wanted) / u_dot_diameter;
     uvec4 kept = uvec4(DOT_EMPTY);
     for (int y = -1; y <= DOT_TILE; ++y) {
         for (int x = -1; x <= DOT_TILE; ++x) {
@@ -42,6 +41,11 @@ void main() {
             }
         }
     }
+#if defined DOTS_UNTHINNED
+    for (int i = 0; i < 4; ++i) {
+        kept[i] = kept[i] == DOT_EMPTY ? kept[i] : with_state(kept[i], DOT_KEPT);
+    }
+#endif
     o_tile = kept;
 }
 #endif

@@ -3,8 +3,8 @@
 // in the deepest shadow). Dots are discs on the page, all of one size wherever the surface lies
 // and however it is tilted. Tiles are at least a dot diameter wide (plus one pixel for an
 // anti-aliased edge), so the dots that can reach a pixel lie in its own tile and the three
-// neighbours on its nearer sides. A dot that spills over the outline covers the background.
-// AA_ANALYTIC: each disc's edge ramps over one pixel from its distance.
+// neighbours on its nearer sides. Drawn only where the scene drew (a depth test), so dots end
+// at the outline. AA_ANALYTIC: each disc's edge ramps over one pixel from its distance.
 
 #include "lib/fullscreen.glsl"
 
@@ -42,8 +42,7 @@ void main() {
             }
         }
     }
-    float paper = scene.a > 0.0 ? dot_background(scene.r) : 1.0;
-    float brightness = min(paper, min(1.0 - black, 1.0 - 0.5 * grey));
+    float brightness = min(dot_background(scene.r), min(1.0 - black, 1.0 - 0.5 * grey));
     o_colour = vec4(vec3(brightness), max(scene.a, max(black, grey)));
 }
 #endif

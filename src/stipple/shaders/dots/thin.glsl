@@ -27,7 +27,7 @@ bool within_reach(vec2 a, float reach_a, vec2 b, float reach_b) {
 }
 
 void main() {
-    ivec2 tile = ivec2(gl_FragCoord.xy);
+    ivec2 tile = this_tile();
     uvec4 own = tile_at(tile);
     uvec4 decided = own;
 #if !defined THIN_LAST

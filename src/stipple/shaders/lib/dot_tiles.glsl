@@ -65,13 +65,18 @@ uvec4 insert_dot(uvec4 tile, uint dot) {
     return uvec4(x, y, z, w);
 }
 
+// The tile textures keep DOT_BORDER empty tiles around the grid, so the passes read their
+// neighbours (two tiles at most) without a test for the edge; tile (0, 0) is texel
+// (DOT_BORDER, DOT_BORDER).
+const int DOT_BORDER = 2;
+
 uniform highp usampler2D t_tiles;
 
-// A tile, or an empty one outside the grid.
 uvec4 tile_at(ivec2 tile) {
-    ivec2 size = textureSize(t_tiles, 0);
-    if (any(lessThan(tile, ivec2(0))) || any(greaterThanEqual(tile, size))) {
-        return uvec4(DOT_EMPTY);
-    }
-    return texelFetch(t_tiles, tile, 0);
+    return texelFetch(t_tiles, tile + DOT_BORDER, 0);
+}
+
+// The tile this fragment of a tile-resolution pass stands for.
+ivec2 this_tile() {
+    return ivec2(gl_FragCoord.xy) - DOT_BORDER;
 }

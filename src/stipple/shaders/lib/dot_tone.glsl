@@ -54,3 +54,17 @@ float dots_wanted(float shade, float tilt) {
     return dots_per_area(dot_cover(shade), tilt) / (0.7853982 * u_dot_diameter * u_dot_diameter);
 }
 
+
+// How far the thinning (dots/thin.glsl) spaces dots apart, in pixels: DOT_THIN_SPACING over the
+// square root of the dots wanted per pixel, up to DOT_THIN_MAX diameters, and tapering to none
+// over dense tones (lambda 0.8 to 1.5), where discs overlap anyway and thinning would only make
+// the ink depend on how the proposals happen to fall.
+float dot_sparseness(float wanted) {
+    float lambda = wanted * 0.7853982 * u_dot_diameter * u_dot_diameter;
+    return clamp((1.5 - lambda) / 0.7, 0.0, 1.0);
+}
+
+float thinning_distance(float wanted) {
+    float spacing = DOT_THIN_SPACING * inversesqrt(max(wanted, 1.0e-6));
+    return min(spacing, DOT_THIN_MAX * u_dot_diameter) * dot_sparseness(wanted);
+}

@@ -23,8 +23,8 @@
 #include "lib/dot_tone.glsl"
 #include "lib/view_to_object.glsl"
 
-uniform highp usampler3D t_points;  // RGBA16UI: position in the cell (xyz / 65536), rank; the
-                                    // levels' grids stacked along z (pointset.level_depth)
+uniform sampler3D t_points;         // RGBA8: position in the cell (xyz), rank within the
+                                    // level; the levels' grids stacked along z (pointset.py)
 uniform mat4 u_object_to_clip;
 uniform vec2 u_screen_size;         // pixels of the target the scene pass draws
 uniform vec4 u_eye;                 // object space: the eye (w = 1), or the unit view direction (w = 0)
@@ -35,27 +35,28 @@ uniform float u_dot_capacity;       // dots per pixel the tiles of passes/dots.p
 
 const int DOT_LEVELS = 6;             // grids of 32^3 ... 1^3 cells
 const float SLAB_RATIO = 0.6;         // slab thickness over the spacing of the points drawn
-const float MIN_CELL_PIXELS = 2.0;    // finer cells cost more than they give: thicken the slab
-const float MAX_SLAB_CELLS = 1.6;     // the four steps along the slab cover this many cells
+const float MAX_SLAB_CELLS = 1.5;     // the four steps along the slab cover this many cells
+const float FINEST_CELL_PIXELS = 1.8; // cells below this on the page get no larger share
 
 // One cell of the search: the cell's point becomes this pixel's record if it is the most needed
 // point so far that projects within a pixel of this pixel's centre, lies in the slab, and ranks
-// below ``threshold``. (Points near a pixel's edge are found by two to four pixels: the copies
+// within the level below ``share`` (the share of the level's points drawn). (Points near a pixel's edge are found by two to four pixels: the copies
 // are identical and the compaction keeps one.)
 void visit_cell(inout vec3 best, ivec3 cell, bool reached, int level, float cell_size,
-                vec3 object_pos, vec3 ray, float half_slab, float threshold) {
+                vec3 object_pos, vec3 ray, float half_slab, float share) {
     int side = int(DOT_CELLS) >> level;
     ivec3 wrapped = cell & (side - 1);
     int depth = 2 * int(DOT_CELLS) - (2 * int(DOT_CELLS) >> level);
-    uvec4 texel = texelFetch(t_points, ivec3(wrapped.xy, wrapped.z + depth), 0);
-    float rank = (float(texel.w) + 0.5) / 65536.0;
-    vec3 lattice = vec3(cell) + (vec3(texel.xyz) + 0.5) / 65536.0;
+    // 8-bit texel k reads as k / 255; it stands for (k + 0.5) / 256
+    vec4 texel = texelFetch(t_points, ivec3(wrapped.xy, wrapped.z + depth), 0)
+               * (255.0 / 256.0) + (0.5 / 256.0);
+    vec3 lattice = vec3(cell) + texel.xyz;
     vec3 point = (lattice * cell_size) * u_lattice;  // rotated back: R^T v
     vec4 clip = u_object_to_clip * vec4(point, 1.0);
     vec2 local = (clip.xy / clip.w * 0.5 + 0.5) * u_screen_size - floor(gl_FragCoord.xy);
     bool near = all(greaterThan(local, vec2(-0.5))) && all(lessThan(local, vec2(1.5)));
-    float priority = rank / threshold;
-    bool take = reached && near && rank < threshold && priority < best.x
+    float priority = texel.w / share;
+    bool take = reached && near && texel.w < share && priority < best.x
              && abs(dot(point - object_pos, ray)) <= half_slab;
     // the centre, quantised to 1/8 pixel, as the same code from whichever pixel finds it
     vec2 code = floor((local + 0.5) * 8.0);
@@ -75,31 +76,38 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
     // per cent at the field of view of a drawing), a normalisation cheaper
     float wanted = dots_wanted(shade, abs(normal.z));
     // Propose more than wanted for the thinning to pick from (dots/thin.glsl), room allowing;
-    // fewer where the spacing wanted is beyond the thinning's reach, which could not thin them.
-    float reach = min(1.0, DOT_THIN_MAX * u_dot_diameter * sqrt(wanted) / DOT_THIN_SPACING);
+    // fewer where the spacing wanted is beyond the thinning's reach, which could not thin them,
+    // and none more at dense tones, which are not thinned.
+#if defined DOTS_UNTHINNED
+    float excess = 1.0;  // white noise: the points as they fall
+#else
+    float reach = thinning_distance(wanted) * sqrt(wanted) / DOT_THIN_SPACING;
     float excess = 1.0 + (DOT_EXCESS - 1.0) * reach * reach;
+#endif
     float density = wanted * clamp(u_dot_capacity / wanted, 1.0, excess);
     float pixel_world = u_pixel_world.x + u_pixel_world.y * view_depth;
-    // The cell for which a slab SLAB_RATIO cells thick gives the density with every point:
-    // n = a (w / s)^2. A level of cells half to once that size draws from an eighth to all of
-    // its points, each prefix of ranks well spaced, in a slab a to 2a of its cells thick.
-    float full_cell = inversesqrt(density / SLAB_RATIO) * pixel_world;
-    float slab = SLAB_RATIO * full_cell;
-    float finest = MIN_CELL_PIXELS * pixel_world;
-    // floor(log2) from the float's exponent bits: exact, and no transcendental function
-    float ratio = max(full_cell, finest) / u_cell;
-    int exponent = ((floatBitsToInt(ratio) >> 23) & 255) - 127;
-    int level = clamp(exponent, 0, DOT_LEVELS - 1);
+    // Which points: those of rank below ``rank_share`` (of all level-0 points, density rho =
+    // 1 / u^3) in a slab ``slab`` thick, where rank_share rho slab w^2 = density. The slab is
+    // SLAB_RATIO of the spacing of the points drawn, (rank_share rho)^(-1/3), so
+    // rank_share rho = (n / (a w^2))^(3/2). Both vary smoothly with scale and tone, so the same
+    // points stay where they were as the object moves: the level searched below is only where
+    // to look for them.
+    float per_area = density / (SLAB_RATIO * pixel_world * pixel_world);
+    float cell_cubed = u_cell * u_cell * u_cell;
+    float rank_share = per_area * sqrt(per_area) * cell_cubed;
+    // The densest tones would need cells under a pixel, which put several points in a pixel's
+    // one record: the share is held at what cells of FINEST_CELL_PIXELS give, smoothly (the cap
+    // is the same at every scale), and a thicker slab makes up the density.
+    float finest = u_cell / (FINEST_CELL_PIXELS * pixel_world);
+    rank_share = min(rank_share, finest * finest * finest);
+    float slab = density * cell_cubed / (rank_share * pixel_world * pixel_world);
+    // The coarsest level that holds every point of rank below rank_share: 8^-l >= rank_share
+    // (floor(log2) from the float's exponent bits: exact, and no transcendental function).
+    int octaves = ((floatBitsToInt(1.0 / rank_share) >> 23) & 255) - 127;
+    int level = clamp(octaves / 3, 0, DOT_LEVELS - 1);
     float cell_size = u_cell * float(1 << level);
-    // f t = n s^3 / w^2: the share of the level's points drawn times the slab gives the density
-    float cell_pixels = cell_size / pixel_world;
-    float needed = density * cell_pixels * cell_pixels * cell_size;
-    float share = needed / slab;
-    if (share > 1.0) {  // finer cells were refused: a thicker slab instead
-        slab = min(needed, MAX_SLAB_CELLS * cell_size);
-        share = 1.0;
-    }
-    float threshold = share / float(1 << (3 * level));
+    float share = min(rank_share * float(1 << (3 * level)), 1.0);  // of the level's points
+    slab = min(slab, MAX_SLAB_CELLS * cell_size);
     float half_slab = 0.5 * slab;
 
     // Walk the slab's stretch of the ray through the level's cells (3D DDA), four cells.
@@ -114,8 +122,7 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
     vec3 best = vec3(2.0, 0.0, 0.0);
     float t = 0.0;
     for (int i = 0; i < 4; ++i) {
-        visit_cell(best, cell, t <= 1.0, level, cell_size, object_pos, ray, half_slab,
-                   threshold);
+        visit_cell(best, cell, t <= 1.0, level, cell_size, object_pos, ray, half_slab, share);
         bool by_x = t_next.x <= t_next.y && t_next.x <= t_next.z;
         bool by_y = !by_x && t_next.y <= t_next.z;
         vec3 axis = vec3(by_x, by_y, !by_x && !by_y);

@@ -1,0 +1,245 @@
+"""Round dots (issue 7): discs of one size on the page, evenly spaced, fixed to the object, at
+any distance, with the tone of the shade. Renders are small spheres and flat quads at constant
+shade (ambient = shade, no diffuse term), measured with stipple.metrics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import stipple
+from stipple import metrics
+from conftest import interior, quad_mesh, sphere_mesh
+
+
+def constant(shade: float, **overrides):
+    """Style overrides for a constant shade over the whole object."""
+    return dict(ambient=shade, diffuse=0.0, transparent=True, **overrides)
+
+
+def picture(mesh, size=400, **overrides):
+    """(brightness 0..1, the object's mask) of a transparent render."""
+    pixels = np.asarray(stipple.render(mesh, size=(size, size), **overrides))
+    return pixels[..., 0].astype(np.float64) / 255.0, pixels[..., 1] > 0
+
+
+def tilted_quad(degrees: float):
+    """A unit square turned about y by ``degrees`` from facing the camera."""
+    vertices, faces = quad_mesh()
+    a = np.radians(degrees)
+    turn = np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
+    return (vertices - 0.5) @ turn.T, faces
+
+
+def disc_area(diameter: float) -> float:
+    return np.pi * diameter * diameter / 4
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    return sphere_mesh(5)
+
+
+# -- shape -----------------------------------------------------------------------------------
+
+def test_large_dots_are_round_discs_of_the_size_asked_for(gl, sphere):
+    brightness, mask = picture(sphere, 480, **constant(0.8, dot_size=12))
+    dots = metrics.dot_components(brightness, interior(mask, 14))
+    single = dots.single(disc_area(12))
+    assert single.sum() > 60
+    assert np.median(dots.roundness[single]) <= 1.10
+    areas = dots.areas[single]
+    assert areas.std() / areas.mean() <= 0.2
+    assert abs(np.median(areas) / disc_area(12) - 1) <= 0.2
+
+
+def test_dots_stay_round_on_the_page_where_the_surface_turns_away(gl):
+    """A surface at 70 degrees squashes anything drawn on it threefold; the dots are discs on
+    the page, so they keep their shape."""
+    brightness, mask = picture(tilted_quad(70), 480, **constant(0.8, dot_size=12,
+                                                                projection="ortho", zoom=2.5))
+    dots = metrics.dot_components(brightness, interior(mask, 14))
+    single = dots.single(disc_area(12))
+    assert single.sum() > 30
+    assert np.median(dots.roundness[single]) <= 1.10
+    assert abs(np.median(dots.areas[single]) / disc_area(12) - 1) <= 0.2
+
+
+# -- spacing ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("mesh_name", ["sphere", "quad"])
+def test_small_dots_at_a_light_tone_lie_apart_and_evenly(gl, sphere, mesh_name):
+    mesh = sphere if mesh_name == "sphere" else tilted_quad(0)
+    extra = {} if mesh_name == "sphere" else dict(zoom=1.4)
+    brightness, mask = picture(mesh, 400, **constant(0.8, dot_size=4, **extra))
+    region = interior(mask, 8)
+    assert abs(metrics.ink_fraction(brightness, region) - 0.2) <= 0.03
+    dots = metrics.dot_components(brightness, region)
+    assert dots.single_ink_fraction(disc_area(4)) >= 0.9
+    single = dots.single(disc_area(4))
+    assert metrics.nearest_neighbour_cv(dots.centres[single]) <= 0.3
+
+
+def test_blue_dots_put_far_less_power_at_low_frequencies_than_white_dots(gl):
+    """The radial spectrum of blue-noise dots is low below the dots' own spacing; random dots of
+    the same size and tone put as much power there as anywhere (measured ratio: about 0.2)."""
+    powers = {}
+    for noise in ("blue", "white"):
+        brightness, mask = picture(tilted_quad(0), 400,
+                                   **constant(0.8, dot_size=4, noise=noise, zoom=1.4))
+        spacing = 0.75 / np.sqrt(0.22 / disc_area(4))  # the spacing the tone asks for
+        powers[noise] = metrics.low_frequency_power(brightness, interior(mask, 8),
+                                                    below=0.35 / spacing)
+    assert powers["blue"] < 0.35 * powers["white"], powers
+
+
+# -- tone ------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("shade", [0.1, 0.3, 0.5, 0.7, 0.9])
+@pytest.mark.parametrize("options", [dict(), dict(noise="white"), dict(tone="three-tone")],
+                         ids=["blue", "white", "three-tone"])
+def test_the_tone_holds_on_a_sphere(gl, sphere, shade, options):
+    """The mean brightness over constant shade I is I within 0.02: for black dots the ink
+    fraction is 1 - I; three-tone mixes paper, grey and black to the same mean."""
+    brightness, mask = picture(sphere, 320, **constant(shade, **options))
+    region = interior(mask, 6)
+    assert abs(brightness[region].mean() - shade) <= 0.02
+
+
+@pytest.mark.parametrize("dot_size", [2, 3, 6, 12])
+def test_the_tone_holds_at_every_dot_size(gl, sphere, dot_size):
+    for shade in (0.2, 0.8):
+        brightness, mask = picture(sphere, 480, **constant(shade, dot_size=dot_size))
+        region = interior(mask, dot_size + 4)
+        assert abs(brightness[region].mean() - shade) <= 0.02, (dot_size, shade)
+
+
+def test_blue_dots_give_the_tone_more_evenly_than_white_dots(gl, sphere):
+    errors = {}
+    for noise in ("blue", "white"):
+        brightness, mask = picture(sphere, 400, **constant(0.7, noise=noise))
+        errors[noise] = metrics.lowpass_tone_error(brightness, 0.7, interior(mask, 8), sigma=1.5)
+    assert errors["blue"] <= 0.7 * errors["white"], errors
+
+
+def test_three_tone_draws_grey_dots_on_paper_and_black_dots_on_grey(gl, sphere):
+    light, mask = picture(sphere, 320, **constant(0.75, tone="three-tone"))
+    dark, _ = picture(sphere, 320, **constant(0.25, tone="three-tone"))
+    region = interior(mask, 6)
+    def share(values, level):
+        return np.isclose(values, level, atol=0.01).mean()
+
+    assert share(light[region], 0.5) + share(light[region], 1.0) == 1.0
+    assert share(dark[region], 0.0) + share(dark[region], 0.5) == 1.0
+    # half the light half is grey dots, half the dark half black dots on the grey
+    assert abs(share(light[region], 0.5) - 0.5) < 0.05
+    assert abs(share(dark[region], 0.0) - 0.5) < 0.05
+
+
+# -- constant size at any distance -----------------------------------------------------------
+
+def test_dots_keep_their_size_and_the_tone_as_the_object_shrinks(gl):
+    from stipple.io.mesh import bunny
+
+    areas, inks = [], []
+    for zoom in (1.0, 0.5, 0.25, 0.125):
+        brightness, mask = picture(bunny(), 800, **constant(0.8, dot_size=4, zoom=zoom))
+        region = interior(mask, 6)
+        dots = metrics.dot_components(brightness, region)
+        single = dots.single(disc_area(4))
+        assert single.sum() > 12, zoom
+        areas.append(np.median(dots.areas[single]))
+        inks.append(metrics.ink_fraction(brightness, region))
+    assert max(areas) / min(areas) <= 1.15 and min(areas) / max(areas) >= 0.85, areas
+    assert max(inks) - min(inks) <= 0.03, inks
+
+
+def test_with_object_scaling_dots_shrink_with_the_object(gl):
+    from stipple.io.mesh import bunny
+
+    areas = []
+    for zoom in (1.0, 0.5):
+        brightness, mask = picture(bunny(), 640, **constant(0.7, dot_size=8, zoom=zoom,
+                                                            dot_scaling="object"))
+        dots = metrics.dot_components(brightness, interior(mask, 10))
+        areas.append(np.median(dots.areas[dots.single(disc_area(8 * zoom))]))
+    # the paper's behaviour: a quarter of the area at half the zoom
+    assert 0.18 <= areas[1] / areas[0] <= 0.35, areas
+
+
+def test_object_scaling_keeps_the_same_dots_at_every_zoom(gl, sphere):
+    """The dots are the object's own: zooming in by two doubles every distance between them."""
+    from scipy.spatial import cKDTree
+
+    centres = []
+    for zoom in (1.0, 2.0):
+        brightness, mask = picture(sphere, 400, **constant(0.85, dot_size=5 / zoom * zoom,
+                                                           zoom=zoom, dot_scaling="object",
+                                                           projection="ortho"))
+        dots = metrics.dot_components(brightness, interior(mask, 6))
+        centres.append((dots.centres - 200.0) / zoom)
+    distance, _ = cKDTree(centres[1]).query(centres[0][np.hypot(*centres[0].T) < 80])
+    assert np.median(distance) < 0.5
+
+
+# -- the mesh and the volume paths, and the passes after ---------------------------------------
+
+def test_volumes_get_round_dots_in_iso_and_dvr(gl):
+    from stipple.volume import render_volume
+
+    y, x = np.mgrid[:48, :48] / 47.0 - 0.5
+    z = np.linspace(-0.5, 0.5, 48)[:, None, None]
+    ball = (np.sqrt(x * x + y * y + z * z) < 0.4).astype(np.float32) * 1000
+    for mode in ("iso", "dvr"):
+        pixels = np.asarray(render_volume(ball, mode=mode, size=(320, 320), ranges=["500:"],
+                                          ambient=0.8, diffuse=0.0, transparent=True,
+                                          dot_size=6, smooth=1.0))
+        region = interior(pixels[..., 1] > 0, 10)
+        dots = metrics.dot_components(pixels[..., 0], region)
+        single = dots.single(disc_area(6))
+        assert single.sum() > 20, mode
+        assert np.median(dots.roundness[single]) <= 1.15, mode
+
+
+def test_round_dots_are_deterministic(gl, sphere):
+    a = np.asarray(stipple.render(sphere, size=(200, 200)))
+    b = np.asarray(stipple.render(sphere, size=(200, 200)))
+    c = np.asarray(stipple.render(sphere, size=(200, 200), seed=1))
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_analytic_aa_gives_grey_disc_edges_and_keeps_the_tone(gl, sphere):
+    brightness, mask = picture(sphere, 320, **constant(0.7, aa="analytic", dot_size=5))
+    region = interior(mask, 8)
+    grey = (brightness[region] > 0.05) & (brightness[region] < 0.95)
+    assert grey.mean() > 0.05
+    assert abs(brightness[region].mean() - 0.7) <= 0.02
+
+
+def test_supersampling_keeps_the_dot_size_in_output_pixels(gl, sphere):
+    brightness, mask = picture(sphere, 320, **constant(0.85, aa="ssaa:2", dot_size=8))
+    dots = metrics.dot_components(brightness, interior(mask, 10))
+    single = dots.single(disc_area(8))
+    assert abs(np.median(dots.areas[single]) / disc_area(8) - 1) <= 0.25
+
+
+# -- bad input -------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("flags", [
+    ["--dots", "square"], ["--noise", "pink"], ["--dot-scaling", "page"],
+    ["--dot-size", "0.5"], ["--dot-size", "65"], ["--aa", "msaa:4"], ["--aa", "tangent:8"],
+    ["--noise-scale", "40"],
+])
+def test_bad_round_dot_options_are_one_line_errors(tmp_path, flags):
+    import subprocess
+    import sys
+
+    mesh = tmp_path / "tetrahedron.obj"
+    mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+    output = tmp_path / "out.png"
+    result = subprocess.run([sys.executable, "-m", "stipple", "render", str(mesh), "-o",
+                             str(output), *flags], capture_output=True, text=True)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1 and result.stderr.startswith("error: ")
+    assert not output.exists()
