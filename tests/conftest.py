@@ -15,6 +15,16 @@ GOLDEN = Path(__file__).parent / "golden"
 OUTPUT = Path(__file__).parent / "output"  # git-ignored: pictures of failures to look at
 REGENERATE = os.environ.get("STIPPLE_REGENERATE_GOLDEN") == "1"
 
+# The paper's method (section 3.1), which the default drawing no longer is: the stipple test per
+# texel of white solid noise, texels scaling with the object, one texel 1.5 px across at the
+# default framing (the `paper` preset's fields). Tests of what the paper promises for it (the
+# stipple test's tone, its anti-aliasing modes, linear filtering, the tile period, Fig. 6, the
+# golden images of texel renders) pin it with these overrides; PAPER_FLAGS are the same on the
+# command line.
+PAPER = dict(dots="texel", noise="white", dot_scaling="object", dot_size=1.5)
+PAPER_FLAGS = [part for name, value in PAPER.items()
+               for part in ("--" + name.replace("_", "-"), str(value))]
+
 
 @pytest.fixture(scope="session")
 def gl():

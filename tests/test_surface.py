@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import stipple
-from conftest import (blurred_difference, compare_golden, interior, quad_mesh, render_rgba,
-                      sphere_mesh, tile_period)
+from conftest import (PAPER, blurred_difference, compare_golden, interior, quad_mesh,
+                      render_rgba, sphere_mesh, tile_period)
 
 QUAD_VIEW = dict(size=(320, 320), light=(0, 0, 1), projection="ortho")
 
@@ -19,7 +19,7 @@ QUAD_VIEW = dict(size=(320, 320), light=(0, 0, 1), projection="ortho")
 def test_ink_fraction_is_one_minus_shade(shade):
     # Light along the quad's normal: I = a + d exactly, set through the ambient term alone.
     paper, mask = render_rgba(quad_mesh(), ambient=shade, diffuse=0.0, noise_res=128,
-                              noise_filter="nearest", **QUAD_VIEW)
+                              noise_filter="nearest", **QUAD_VIEW, **PAPER)
     region = interior(mask)
     assert region.sum() > 40_000
     ink = 1.0 - paper[region]
@@ -29,14 +29,14 @@ def test_ink_fraction_is_one_minus_shade(shade):
 
 @pytest.mark.parametrize("shade", [0.3, 0.7])
 def test_diffuse_term_gives_the_same_tone(shade):
-    paper, mask = render_rgba(quad_mesh(), ambient=0.0, diffuse=shade, **QUAD_VIEW)
+    paper, mask = render_rgba(quad_mesh(), ambient=0.0, diffuse=shade, **QUAD_VIEW, **PAPER)
     assert (1.0 - paper[interior(mask)]).mean() == pytest.approx(1.0 - shade, abs=0.02)
 
 
 @pytest.mark.parametrize("shade", [0.1, 0.3, 0.5, 0.7, 0.9])
 def test_three_tone_keeps_mean_tone(shade):
     paper, mask = render_rgba(quad_mesh(), style="three-tone", ambient=shade, diffuse=0.0,
-                              **QUAD_VIEW)
+                              **QUAD_VIEW, **PAPER)
     values = paper[interior(mask)]
     levels = set(np.round(np.unique(values), 2))
     assert levels <= {0.0, 0.5, 1.0}
@@ -84,7 +84,8 @@ def test_linear_filtering_keeps_tone_on_curved_surfaces():
     plain, mask = render_rgba(sphere_mesh(), tone="plain", **kwargs)
     region = interior(mask)
     for shading in ("fragment", "vertex"):
-        linear, _ = render_rgba(sphere_mesh(), noise_filter="linear", shading=shading, **kwargs)
+        linear, _ = render_rgba(sphere_mesh(), noise_filter="linear", shading=shading, **kwargs,
+                                **PAPER)
         assert linear[region].mean() == pytest.approx(plain[region].mean(), abs=0.03)
     # Without the CDF correction the tone would drift: check the correction does something.
     from stipple.noise import linear_filter_cdf
@@ -95,7 +96,7 @@ def test_linear_filtering_keeps_tone_on_curved_surfaces():
 def dots_and_density_variance(noise_res: int) -> tuple[int, float]:
     from scipy import ndimage
     paper, mask = render_rgba(quad_mesh(), ambient=0.8, diffuse=0.0, noise_res=noise_res,
-                              noise_scale=noise_res, **QUAD_VIEW)
+                              noise_scale=noise_res, **QUAD_VIEW, **PAPER)
     region = interior(mask, 8)
     ink = (paper < 0.5) & region
     dots = ndimage.label(ink)[1]
@@ -113,8 +114,8 @@ def test_higher_noise_resolution_gives_finer_more_even_stipples():
 
 def test_pattern_repeats_every_n_texels_at_fixed_dot_size():
     n, dot = 16, 2.0
-    paper, mask = render_rgba(quad_mesh(), ambient=0.5, diffuse=0.0, noise_res=n, dot_size=dot,
-                              **QUAD_VIEW)
+    paper, mask = render_rgba(quad_mesh(), ambient=0.5, diffuse=0.0, noise_res=n,
+                              **QUAD_VIEW, **dict(PAPER, dot_size=dot))
     period_x, period_y, height = tile_period(paper, mask, n * dot)
     assert abs(period_x - n * dot) <= 1 and abs(period_y - n * dot) <= 1
     assert height > 0.3  # a real repeat, not a noise bump
@@ -131,8 +132,9 @@ GOLDEN_TOLERANCE = 0.035
 
 
 def bunny_render(**overrides):
+    """The bunny drawn by the paper's method (the golden image is of it)."""
     from stipple.io.mesh import bunny
-    return np.asarray(stipple.render(bunny(), size=(320, 240), **overrides))
+    return np.asarray(stipple.render(bunny(), size=(320, 240), **dict(PAPER, **overrides)))
 
 
 def test_bunny_golden_image():
