@@ -1,7 +1,8 @@
 """Anti-aliased stipples (paper section 3.2 and beyond) measured on the pictures: every mode
 turns black-and-white dots into grey-edged ones and keeps the mean tone of the flat-quad test,
 dot sizes stay in output pixels, requests beyond the driver are refused in one line, and the
-bunny matches its golden image in every mode."""
+bunny matches its golden image in every mode. These modes anti-alias the paper's texel dots, so
+the tests draw those (conftest.PAPER)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ import numpy as np
 import pytest
 
 import stipple
-from conftest import interior, quad_mesh, render_rgba, sphere_mesh, tile_period
+from conftest import (PAPER, PAPER_FLAGS, interior, quad_mesh, render_rgba, sphere_mesh,
+                      tile_period)
 from helpers_aa import bunny_render, check_golden, golden_mismatch, grey_fraction
 from stipple.errors import GPUError, UsageError
 from stipple.style import Style
@@ -29,8 +31,9 @@ AA_MODES = ["ssaa:2", "ssaa:3", "ssaa:4", MSAA, "tangent:4", "tangent:8", "tange
 
 
 def quad_tone(shade: float, **overrides):
+    """The flat quad at constant shade, drawn with the paper's texel dots."""
     paper, mask = render_rgba(quad_mesh(), ambient=shade, diffuse=0.0, **QUAD_VIEW,
-                              **overrides)
+                              **dict(PAPER, **overrides))
     return paper[interior(mask, 4)]
 
 
@@ -80,7 +83,7 @@ def test_tangent_frame_for_every_orientation(normal):
     elevation = np.degrees(np.arcsin(np.clip(n[1], -1, 1)))
     kwargs = dict(size=(256, 256), projection="ortho", view=(azimuth, elevation),
                   light=(0, 0, 1), ambient=0.5, diffuse=0.0)
-    paper, mask = render_rgba(mesh, aa="tangent:8", **kwargs)
+    paper, mask = render_rgba(mesh, aa="tangent:8", **kwargs, **PAPER)
     values = paper[interior(mask, 4)]
     assert mask.sum() > 10_000
     assert np.isfinite(values).all() and len(np.unique(values)) > 2
@@ -101,7 +104,7 @@ def test_dot_size_stays_in_output_pixels_under_supersampling(aa):
     """The noise tile repeats every N * dot_size output pixels with or without ssaa."""
     n, dot = 16, 2.0
     paper, mask = render_rgba(quad_mesh(), ambient=0.5, diffuse=0.0, noise_res=n,
-                              dot_size=dot, aa=aa, **QUAD_VIEW)
+                              aa=aa, **QUAD_VIEW, **dict(PAPER, dot_size=dot))
     period_x, period_y, _ = tile_period(paper, mask, n * dot)
     assert abs(period_x - n * dot) <= 1 and abs(period_y - n * dot) <= 1
 
@@ -111,7 +114,7 @@ def test_aa_keeps_the_tone_of_a_lit_sphere():
     plain, mask = render_rgba(sphere_mesh(), tone="plain", **kwargs)
     region = interior(mask, 3)
     for aa in ("ssaa:2", "tangent:8", "analytic"):
-        paper, _ = render_rgba(sphere_mesh(), aa=aa, **kwargs)
+        paper, _ = render_rgba(sphere_mesh(), aa=aa, **kwargs, **PAPER)
         assert paper[region].mean() == pytest.approx(plain[region].mean(), abs=0.02), aa
 
 
@@ -127,9 +130,10 @@ def test_transparent_edges_under_supersampling_keep_the_object_tone():
 
 @pytest.mark.parametrize("aa", ["ssaa:2", MSAA])
 def test_screen_space_aa_smooths_the_outline(aa):
-    _, hard = render_rgba(sphere_mesh(), size=(256, 256))
+    dots = PAPER if aa.startswith("msaa") else {}  # msaa anti-aliases texel dots only
+    _, hard = render_rgba(sphere_mesh(), size=(256, 256), **dots)
     pixels = np.asarray(stipple.render(sphere_mesh(), size=(256, 256), aa=aa,
-                                       transparent=True))
+                                       transparent=True, **dots))
     assert set(np.unique(hard.astype(int))) == {0, 1}
     assert len(np.unique(pixels[..., 1])) > 2
 
@@ -158,7 +162,7 @@ def test_msaa_beyond_the_driver_is_refused_in_one_line():
     if capabilities().max_samples >= 16:
         pytest.skip("the driver has 16 samples")
     with pytest.raises(GPUError, match="at most") as info:
-        stipple.render(quad_mesh(), size=(64, 64), aa="msaa:16")
+        stipple.render(quad_mesh(), size=(64, 64), aa="msaa:16", **PAPER)
     assert "\n" not in str(info.value)
 
 
@@ -166,7 +170,7 @@ def test_msaa_without_sample_shading_says_so(monkeypatch):
     import stipple.gpu.context as context
     monkeypatch.setattr(context, "per_sample_shading_available", lambda: False)
     with pytest.raises(GPUError, match="per-sample shading.*two-valued|black and white"):
-        stipple.render(quad_mesh(), size=(64, 64), aa="msaa:2")
+        stipple.render(quad_mesh(), size=(64, 64), aa="msaa:2", **PAPER)
 
 
 def test_cli_aa_flags(tmp_path, capsys):
@@ -181,9 +185,9 @@ def test_cli_aa_flags(tmp_path, capsys):
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and bad[0] in err and not out.exists()
     assert main(["render", str(mesh), "-o", str(out), "--size", "96x64", "--aa", "tangent:4",
-                 "--aa-radius", "0.8", "--silhouettes", "--line-width", "2"]) == 0
+                 "--aa-radius", "0.8", "--silhouettes", "--line-width", "2", *PAPER_FLAGS]) == 0
     expected = np.asarray(stipple.render(mesh, size=(96, 64), aa="tangent:4", aa_radius=0.8,
-                                         silhouettes=True, line_width=2))
+                                         silhouettes=True, line_width=2, **PAPER))
     from PIL import Image
     assert np.array_equal(np.asarray(Image.open(out)), expected)
     assert main(["render", str(mesh), "-o", str(out), "--style", "charcoal",
@@ -195,10 +199,13 @@ def test_cli_aa_flags(tmp_path, capsys):
 
 def test_presets_switch_aa_and_silhouettes_on_and_off():
     from stipple.style import load_style
-    assert load_style("stipple").aa == "none" and not load_style("stipple").silhouettes
+    for name in ("stipple", "paper"):
+        assert load_style(name).aa == "none" and not load_style(name).silhouettes, name
     for name in ("charcoal", "pen-ink", "three-tone"):
         assert load_style(name).silhouettes, name
-    assert load_style("charcoal").aa.startswith("tangent")
+    assert load_style("charcoal").aa == "analytic"  # soft edges on its round dots
+    # the paper preset is the method the texel tests pin
+    assert {field: getattr(load_style("paper"), field) for field in PAPER} == PAPER
 
 
 AA_GOLDEN = ["ssaa:2", "ssaa:4", MSAA, "tangent:8", "analytic"]
@@ -207,7 +214,7 @@ AA_GOLDEN = ["ssaa:2", "ssaa:4", MSAA, "tangent:8", "analytic"]
 @pytest.mark.parametrize("aa", AA_GOLDEN)
 def test_bunny_golden_images_for_each_aa_mode(aa):
     name = "bunny-aa-" + aa.replace(":", "")
-    check_golden(name, bunny_render(aa=aa, silhouettes=True))
+    check_golden(name, bunny_render(aa=aa, silhouettes=True, **PAPER))
 
 
 @pytest.mark.parametrize("aa", ["ssaa:2", "tangent:8", "analytic"])
@@ -216,7 +223,7 @@ def test_bunny_golden_images_for_each_aa_mode(aa):
                                     dict(gamma=2.0), dict(view=(8, 0))])
 def test_aa_golden_catches_broken_renders(aa, broken):
     name = "bunny-aa-" + aa.replace(":", "")
-    overrides = dict(aa=aa, silhouettes=True)
+    overrides = dict(PAPER, aa=aa, silhouettes=True)
     overrides.update(broken)
     assert golden_mismatch(name, bunny_render(**overrides))
 
@@ -224,7 +231,7 @@ def test_aa_golden_catches_broken_renders(aa, broken):
 @pytest.mark.parametrize("aa", ["ssaa:2", "tangent:8", "analytic"])
 def test_aa_golden_forgives_dots_moving_by_a_pixel(aa):
     name = "bunny-aa-" + aa.replace(":", "")
-    image = bunny_render(aa=aa, silhouettes=True)
+    image = bunny_render(aa=aa, silhouettes=True, **PAPER)
     for axis in (0, 1):
         assert not golden_mismatch(name, np.roll(image, 1, axis=axis))
     assert grey_fraction(image) > 0.2
