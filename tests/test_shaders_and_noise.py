@@ -84,7 +84,7 @@ def test_trilinear_sample_matches_texels_at_their_centres():
 # alone) is paper where the (corrected) filtered noise is at most I, so its paper fraction is
 # the CDF of what the sampler returns. The quad is tilted through the noise (z = y), so it
 # crosses texels at every depth as a surface does: a quad at one z would see one slice of the
-# filter, whose values spread differently.
+# filter, whose values spread differently. The noise is sampled per texel: the paper's dots.
 LINEAR_VIEW = dict(size=(320, 320), light=(0, 0, 1), projection="ortho", noise_res=32,
                    noise_scale=96, noise_filter="linear")
 SHADES = (0.15, 0.3, 0.5, 0.7, 0.85)
@@ -95,12 +95,12 @@ TILTED_QUAD = (np.array([[0, 0, 0], [1, 0, 0], [1, 1, 1], [0, 1, 1]], dtype=floa
 
 
 def _paper_fractions(seed: int) -> np.ndarray:
-    from conftest import interior, render_rgba
+    from conftest import PAPER, interior, render_rgba
 
     fractions = []
     for shade in SHADES:
         paper, mask = render_rgba(TILTED_QUAD, ambient=shade, diffuse=0.0, seed=seed,
-                                  **LINEAR_VIEW)
+                                  **LINEAR_VIEW, **PAPER)
         region = interior(mask)
         assert region.sum() > 25_000
         fractions.append(paper[region].mean())
@@ -118,7 +118,7 @@ def test_without_the_correction_the_gpu_filtered_tone_misses(gl, monkeypatch):
 
     # the identity table: filtered values used as they come from the sampler
     monkeypatch.setattr(noise, "linear_filter_cdf",
-                        lambda res, seed, size=noise.CDF_SIZE: np.linspace(
+                        lambda res, seed, size=noise.CDF_SIZE, kind="white": np.linspace(
                             0.0, 1.0, size, dtype=np.float32))
     fractions = _paper_fractions(seed=202)  # a seed of its own: a texture table of its own
     misses = np.abs(fractions - np.array(SHADES))

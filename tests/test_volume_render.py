@@ -12,6 +12,7 @@ import pytest
 from PIL import Image
 
 import stipple
+from conftest import PAPER
 from stipple.cli import main
 from stipple.errors import InputError, UsageError
 from stipple.io.volume import Volume, from_array
@@ -175,8 +176,9 @@ def test_dvr_at_full_opacity_looks_like_the_iso_surface():
 
 
 def test_dvr_composite_gives_greys():
+    # --composite stipples every sample along the ray with the texel test: texel dots only
     picture = np.asarray(render_volume(ball(48), mode="dvr", ranges=["300:=0.1"],
-                                       composite=True, size=(128, 128), **ORTHO))
+                                       composite=True, size=(128, 128), **ORTHO, **PAPER))
     assert len(np.unique(picture)) > 10
 
 
@@ -297,7 +299,8 @@ def _sample_shading() -> bool:
     not _sample_shading(), reason="the driver cannot shade per sample (msaa is refused)")),
     "tangent:8", "analytic"])
 def test_anti_aliasing_applies_to_volumes_and_keeps_the_tone(aa):
-    common = dict(iso=500.0, size=(160, 160), transparent=True, **ORTHO)
+    # the anti-aliasing modes of the paper's texel dots (tangent:N and msaa:K are theirs alone)
+    common = dict(iso=500.0, size=(160, 160), transparent=True, **ORTHO, **PAPER)
     sharp_paper, sharp_mask = rgba(render_volume(ball(48), **common))
     soft_paper, soft_mask = rgba(render_volume(ball(48), aa=aa, **common))
     assert soft_paper.shape == sharp_paper.shape
