@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import stipple
-from conftest import interior, quad_mesh, render_rgba, sphere_mesh
+from conftest import PAPER, interior, quad_mesh, render_rgba, sphere_mesh
 from helpers_aa import (bunny_render, check_golden, cube_edges_in_view, distance_to_segments,
                         golden_mismatch, pixel_centres, project, segment_samples)
 
@@ -257,8 +257,13 @@ def test_depth_from_the_depth_buffer_matches_depth_in_the_normal():
     assert (images[0] != images[1]).mean() < 0.002
 
 
+# bunny-silhouettes is the paper's texel drawing with its outlines; the presets' own goldens
+# follow the presets (round dots)
+SILHOUETTE_GOLDEN = dict(PAPER, silhouettes=True)
+
+
 @pytest.mark.parametrize("name,overrides", [
-    ("bunny-silhouettes", dict(silhouettes=True)),
+    ("bunny-silhouettes", SILHOUETTE_GOLDEN),
     ("bunny-charcoal", dict(style="charcoal")),
     ("bunny-pen-ink", dict(style="pen-ink")),
     ("bunny-three-tone", dict(style="three-tone")),
@@ -271,11 +276,11 @@ def test_bunny_golden_images_with_silhouettes(name, overrides):
                                     dict(line_width=4), dict(light=(1, -1, 1)),
                                     dict(ambient=0.4), dict(view=(8, 0))])
 def test_silhouette_golden_catches_broken_renders(broken):
-    assert golden_mismatch("bunny-silhouettes", bunny_render(**dict(dict(silhouettes=True),
+    assert golden_mismatch("bunny-silhouettes", bunny_render(**dict(SILHOUETTE_GOLDEN,
                                                                      **broken)))
 
 
 def test_silhouette_golden_forgives_dots_moving_by_a_pixel():
-    image = bunny_render(silhouettes=True)
+    image = bunny_render(**SILHOUETTE_GOLDEN)
     for axis in (0, 1):
         assert not golden_mismatch("bunny-silhouettes", np.roll(image, 1, axis=axis))
