@@ -226,7 +226,7 @@ def test_help_under_a_preset_shows_that_presets_values(capsys):
     assert code == 0
     assert _help_line(charcoal, "--gamma").endswith("[default: 2]")
     assert _help_line(charcoal, "--lighting").endswith("[default: gamma]")
-    assert _help_line(charcoal, "--aa").endswith("[default: tangent:8]")
+    assert _help_line(charcoal, "--aa").endswith("[default: analytic]")
     assert _help_line(charcoal, "--silhouettes").endswith("[default: on]")
     code, pen, _ = run_cli(capsys, "volume", "--style=pen-ink", "--help")
     assert code == 0 and _help_line(pen, "--gamma").endswith("[default: 2.7]")
