@@ -97,8 +97,10 @@ def time_readback(renderer: Renderer, repeat: int) -> dict[str, dict]:
 
 
 def surface_modes(base_size: tuple[int, int]) -> dict[str, dict]:
-    """Mode name -> Style/Camera overrides, for the surface cases."""
-    return {
+    """Mode name -> Style/Camera overrides (and ``style``, the preset they apply to), for the
+    surface cases. The paper's texel dots (preset ``paper``) under their names of old; the
+    round dots of the ``stipple`` preset as ``round...``; then the presets as they ship."""
+    texel = {
         PLAIN: {"tone": "plain"},
         "stipple": {},
         "stipple-linear": {"noise_filter": "linear"},
@@ -112,8 +114,19 @@ def surface_modes(base_size: tuple[int, int]) -> dict[str, dict]:
         "tangent:16": {"aa": "tangent:16"},
         "analytic": {"aa": "analytic"},
         "analytic-linear": {"aa": "analytic", "noise_filter": "linear"},
-        "charcoal-preset": {"style": "charcoal"},
     }
+    modes = {name: {"style": "paper", **overrides} for name, overrides in texel.items()}
+    modes.update({
+        "round": {"style": "stipple"},
+        "round-white": {"style": "stipple", "noise": "white"},
+        "round-4px": {"style": "stipple", "dot_size": 4.0},
+        "round-silhouettes": {"style": "stipple", "silhouettes": True},
+        "round-analytic": {"style": "stipple", "aa": "analytic"},
+        "round-ssaa:2": {"style": "stipple", "aa": "ssaa:2"},
+    })
+    for preset in ("charcoal", "pen-ink", "three-tone"):
+        modes[f"{preset}-preset"] = {"style": preset}
+    return modes
 
 
 def time_passes(renderers: dict[str, Renderer], repeat: int) -> dict[str, dict]:
@@ -147,16 +160,18 @@ def dense_mesh() -> MeshData:
                             source=f"icosphere({DENSE_SUBDIVISIONS})")
 
 
-# Stippling's frame time over plain shading's, nearest filtering, on llvmpipe.
+# Frame time over plain shading's on llvmpipe: the paper's texel stipple test (nearest
+# filtering), and the round dots of the default style (the aim is 1.3).
 STIPPLE_RATIO_TARGET = 1.15
+ROUND_RATIO_TARGET = 1.6
 
 
 def check_targets(case: str, modes: dict[str, dict]) -> dict[str, dict]:
     out = {}
-    if "stipple" in modes and case in TARGETS:
-        ratio = modes["stipple"]["ratio_to_plain"]
-        out["stipple"] = {"ratio_to_plain": ratio, "target": STIPPLE_RATIO_TARGET,
-                          "met": ratio <= STIPPLE_RATIO_TARGET}
+    for mode, target in (("stipple", STIPPLE_RATIO_TARGET), ("round", ROUND_RATIO_TARGET)):
+        if mode in modes and case in TARGETS:
+            ratio = modes[mode]["ratio_to_plain"]
+            out[mode] = {"ratio_to_plain": ratio, "target": target, "met": ratio <= target}
     for mode, target in TARGETS.get(case, {}).items():
         if mode in modes and "added_cost" in modes[mode]:
             cost = modes[mode]["added_cost"]
@@ -171,7 +186,7 @@ def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int,
     try:
         for mode, overrides in modes.items():
             overrides = dict(overrides)
-            preset = overrides.pop("style", "stipple")
+            preset = overrides.pop("style", "paper")
             style, camera = resolve(preset, Camera(size=size), **overrides)
             try:
                 renderers[mode] = SurfaceRenderer(mesh, style, camera)
@@ -220,17 +235,20 @@ def generated_volume(n: int = 512):
 
 
 def volume_modes(case: str) -> dict[str, tuple[dict, dict]]:
-    """Mode name -> (VolumeOptions fields, Style fields); each mode's plain twin is unstippled,
-    and on the stent the skipping-off twins show what empty-space skipping saves."""
+    """Mode name -> (VolumeOptions fields, Style fields, with ``style`` the preset); each mode's
+    plain twin is unstippled, ``-round`` draws the default round dots (the other modes the
+    paper's texel dots), and on the stent the skipping-off twins show what empty-space skipping
+    saves."""
     ranges = {"stent": {"iso": ["600:"], "dvr": ["250:600=0.05", "600:=1.0"]},
               "volume512": {"iso": ["600:"], "dvr": ["300:=0.3"]}}[case]
     modes = {}
     for mode in ("iso", "dvr"):
         options = {"mode": mode, "ranges": ranges[mode]}
-        modes[f"{mode}-plain"] = (options, {"tone": "plain"})
-        modes[mode] = (options, {})
+        modes[f"{mode}-plain"] = (options, {"style": "paper", "tone": "plain"})
+        modes[mode] = (options, {"style": "paper"})
+        modes[f"{mode}-round"] = (options, {"style": "stipple"})
         if case == "stent":
-            modes[f"{mode}-no-skipping"] = (dict(options, skip_empty=False), {})
+            modes[f"{mode}-no-skipping"] = (dict(options, skip_empty=False), {"style": "paper"})
     return modes
 
 
@@ -249,9 +267,10 @@ def bench_volume(case: str, size: tuple[int, int], repeat: int,
     renderers = {}
     try:
         for name, (options, style_changes) in volume_modes(case).items():
-            options = dict(options)
+            options, style_changes = dict(options), dict(style_changes)
             skip = options.pop("skip_empty", True)
-            style, camera = resolve("stipple", Camera(size=size, up="z"), **style_changes)
+            preset = style_changes.pop("style")
+            style, camera = resolve(preset, Camera(size=size, up="z"), **style_changes)
             renderers[name] = VolumeRenderer(None, style, camera, VolumeOptions(**options),
                                              field=field, skip_empty=skip)
         samples = time_interleaved(renderers, runs, progress)
@@ -272,6 +291,8 @@ def bench_volume(case: str, size: tuple[int, int], repeat: int,
         added = round(modes[mode]["ratio_to_plain"] - 1.0, 3)
         targets[mode] = {"stipple_added": added, "target": VOLUME_TARGET,
                          "met": added <= VOLUME_TARGET}
+        targets[f"{mode}-round"] = {"stipple_added": round(
+            modes[f"{mode}-round"]["ratio_to_plain"] - 1.0, 3)}
     nx, ny, nz = field.dims
     return {"volume": volume.source, "voxels": f"{nx}x{ny}x{nz} {volume.data.dtype}",
             "prepare_s": round(prepare_s, 3), "repeat": runs, "modes": modes,
