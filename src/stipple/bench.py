@@ -22,7 +22,7 @@ from .errors import StippleError, UsageError
 from .gpu.context import capabilities
 from .io.mesh import MeshData, bunny, mesh_from_arrays
 from .progress import Progress, Task, progress_for
-from .render import Renderer, SurfaceRenderer, resolve
+from .render import MeshScene, Renderer, resolve
 
 PLAIN = "plain"
 
@@ -182,6 +182,7 @@ def check_targets(case: str, modes: dict[str, dict]) -> dict[str, dict]:
 def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int,
                   progress: Task | None = None, modes: dict[str, dict] | None = None) -> dict:
     renderers, skipped = {}, {}
+    scene = MeshScene(mesh)
     modes = modes if modes is not None else surface_modes(size)
     try:
         for mode, overrides in modes.items():
@@ -189,7 +190,7 @@ def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int,
             preset = overrides.pop("style", "paper")
             style, camera = resolve(preset, Camera(size=size), **overrides)
             try:
-                renderers[mode] = SurfaceRenderer(mesh, style, camera)
+                renderers[mode] = scene.renderer(style, camera)
             except StippleError as exc:  # e.g. msaa without sample shading: say so
                 if mode in (PLAIN, "stipple"):
                     raise
@@ -257,7 +258,7 @@ def bench_volume(case: str, size: tuple[int, int], repeat: int,
     """Frame times of iso and dvr, each against its plain (unstippled) twin. A volume's frames
     take seconds on llvmpipe, so each mode runs max(3, repeat // 3) times, interleaved."""
     from .samples import stent_ct
-    from .volume import VolumeOptions, VolumeRenderer, prepare_field
+    from .volume import VolumeOptions, VolumeScene, prepare_field
 
     volume = stent_ct() if case == "stent" else generated_volume()
     start = time.perf_counter()
@@ -271,8 +272,8 @@ def bench_volume(case: str, size: tuple[int, int], repeat: int,
             skip = options.pop("skip_empty", True)
             preset = style_changes.pop("style")
             style, camera = resolve(preset, Camera(size=size, up="z"), **style_changes)
-            renderers[name] = VolumeRenderer(None, style, camera, VolumeOptions(**options),
-                                             field=field, skip_empty=skip)
+            scene = VolumeScene(field, VolumeOptions(**options), skip_empty=skip)
+            renderers[name] = scene.renderer(style, camera)
         samples = time_interleaved(renderers, runs, progress)
     finally:
         for renderer in renderers.values():
@@ -299,13 +300,92 @@ def bench_volume(case: str, size: tuple[int, int], repeat: int,
             "targets": targets, "stipple_added": "t_stipple / t_plain - 1, per mode"}
 
 
+# -- animation ----------------------------------------------------------------------------------
+
+ANIMATE_CASE = "animate"
+ANIMATE_FRAMES = 120
+ANIMATE_SIZES = ((800, 600), (1600, 1200))
+ANIMATE_FORMATS = ("mp4", "gif")
+ANIMATE_WORKERS = (1, 2)
+# Targets on llvmpipe, 2 cores: frames per second at 800x600 to MP4 with one worker, and a
+# whole run's time over the sum of its frames' bench frame times (draw up to finish()).
+ANIMATE_FPS_TARGET = 10.0
+ANIMATE_OVERHEAD_TARGET = 3.0
+
+
+def bench_frame_times(scene, style, views) -> list[float]:
+    """Each view's bench frame time (draw up to ``finish()``, as ``time_frame``) with one warm
+    renderer: what a run's wall time is compared with."""
+    times = []
+    with scene.renderer(style, views[0].camera) as renderer:
+        time_frame(renderer)  # warm-up
+        for view in views:
+            renderer.set_camera(view.camera)
+            renderer.set_light(view.light)
+            times.append(time_frame(renderer))
+    return times
+
+
+def bench_animate(progress: Task | None = None) -> dict:
+    """A 120-frame turntable of the bunny at 800x600 and 1600x1200, to MP4 and to GIF, with one
+    worker and two: frames per second, the time split into render (draw up to finish),
+    read-back and encoding, and the run over the sum of its frames' bench frame times."""
+    import tempfile
+    from pathlib import Path
+
+    from .animation import camera_views, AnimationOptions
+    from .animation.frames import write_frames
+    from .animation.output import check_output, open_output
+
+    scene = MeshScene(bunny())
+    runs = []
+    total_runs = len(ANIMATE_SIZES) * len(ANIMATE_FORMATS) * len(ANIMATE_WORKERS)
+    for size in ANIMATE_SIZES:
+        style, camera = resolve("stipple", Camera(size=size))
+        views = camera_views(AnimationOptions(frames=ANIMATE_FRAMES), camera, style.light)
+        frame_sum = sum(bench_frame_times(scene, style, views))
+        for fmt in ANIMATE_FORMATS:
+            for workers in ANIMATE_WORKERS:
+                with tempfile.TemporaryDirectory() as folder:
+                    path = Path(folder) / f"turntable.{fmt}"
+                    kind = check_output(path, size)
+                    sink = open_output(path, kind, size, 30.0, len(views))
+                    timings = write_frames(scene, style, views, sink, meta={}, workers=workers,
+                                           progress=False)
+                    file_bytes = path.stat().st_size
+                fps = timings.frames / timings.wall_s
+                overhead = timings.wall_s / frame_sum
+                run = {"size": f"{size[0]}x{size[1]}", "format": fmt, "workers": workers,
+                       "frames": timings.frames, "wall_s": round(timings.wall_s, 3),
+                       "fps": round(fps, 2), "render_s": round(timings.render_s, 3),
+                       "readback_s": round(timings.readback_s, 3),
+                       "encode_s": round(timings.encode_s, 3),
+                       "frame_times_sum_s": round(frame_sum, 3),
+                       "run_over_frame_times": round(overhead, 3),
+                       "file_bytes": file_bytes,
+                       "overhead_target": ANIMATE_OVERHEAD_TARGET,
+                       "overhead_met": overhead <= ANIMATE_OVERHEAD_TARGET}
+                if size == ANIMATE_SIZES[0] and fmt == "mp4" and workers == 1:
+                    run.update(fps_target=ANIMATE_FPS_TARGET,
+                               fps_met=fps >= ANIMATE_FPS_TARGET)
+                runs.append(run)
+                if progress is not None:
+                    progress(len(runs), total_runs)
+    return {"animation": f"bunny turntable, {ANIMATE_FRAMES} frames, stipple preset",
+            "timing": "wall clock of the whole write (renderers made, frames drawn, read back "
+                      "and encoded, file moved into place); with two workers render and "
+                      "read-back are summed over the workers' frames, encoding is the parent's",
+            "runs": runs}
+
+
 def run_bench(repeat: int = 15, size: str = "1600x1200",
               progress: bool | Progress | None = False,
               cases: tuple[str, ...] = CASES) -> dict:
     dims = parse_size(size)
-    unknown = [c for c in cases if c not in CASES]
+    unknown = [c for c in cases if c not in CASES + (ANIMATE_CASE,)]
     if unknown:
-        raise UsageError(f"--case must be one of {', '.join(CASES)} or all, got {unknown[0]!r}")
+        raise UsageError(f"--case must be one of {', '.join(CASES + (ANIMATE_CASE,))} or all, "
+                         f"got {unknown[0]!r}")
     caps = capabilities()
     meshes = {"bunny": bunny, "dense": dense_mesh}
     report = {
@@ -328,6 +408,8 @@ def run_bench(repeat: int = 15, size: str = "1600x1200",
             with shown.task(f"bench {case}") as task:
                 if case in VOLUME_CASES:
                     result = bench_volume(case, dims, repeat, task)
+                elif case == ANIMATE_CASE:
+                    result = bench_animate(task)
                 else:
                     result = bench_surface(meshes[case](), case, dims, repeat, task)
             report["cases"].append(result)

@@ -13,22 +13,23 @@ The steps, one module each, each usable alone:
 - ``field``: ``as_volume`` and ``prepare_field``, a volume made ready for a 3D texture;
 - ``mapping``: ``resolve_mapping``, the options resolved against one volume, and the bricks
   and the box the rays visit;
-- ``renderer``: ``VolumeRenderer``, the volume pass and the shared post passes;
-- ``api``: ``render_volume``.
+- ``renderer``: ``VolumeRenderer``, the volume pass and the shared post passes, and
+  ``VolumeScene``, what ``stipple.render.draw`` and ``stipple.animate`` draw;
+- ``api``: ``render_volume``, and ``as_field`` (a path, an array or a Volume, prepared).
 """
 
 from ..errors import VolumeWarning
-from .api import render_volume
+from .api import as_field, render_volume
 from .field import (BRICK_SIZE, TEXEL_MAX, ScalarField, as_volume, brick_min_max,
                     gaussian_blur, prepare_field)
 from .mapping import ScalarMapping, drawn_extent, occupancy, resolve_mapping
 from .options import (MODES, VolumeOptions, parse_ranges, parse_span, parse_window,
                       split_overrides, volume_fields)
-from .renderer import VolumeRenderer
+from .renderer import VolumeRenderer, VolumeScene
 
 __all__ = [
     "BRICK_SIZE", "MODES", "TEXEL_MAX", "ScalarField", "ScalarMapping", "VolumeOptions",
-    "VolumeRenderer", "VolumeWarning", "as_volume", "brick_min_max", "drawn_extent",
+    "VolumeRenderer", "VolumeScene", "VolumeWarning", "as_field", "as_volume", "brick_min_max", "drawn_extent",
     "gaussian_blur", "occupancy", "parse_ranges", "parse_span", "parse_window",
     "prepare_field", "render_volume", "resolve_mapping", "split_overrides", "volume_fields",
 ]

@@ -1,5 +1,6 @@
 """``VolumeRenderer``: a scalar volume drawn by the volume pass into the shared G-buffer, so the
-post passes (silhouettes, anti-aliasing) apply to volumes as to meshes."""
+post passes (silhouettes, anti-aliasing) apply to volumes as to meshes; ``VolumeScene``, a
+prepared volume as a ``stipple.render.Scene``."""
 
 from __future__ import annotations
 
@@ -57,6 +58,27 @@ class VolumeRenderer(Renderer):
         points = (self.field.tex_to_object @ box_corners(*self.box).T).T[:, :3]
         return points.min(axis=0), points.max(axis=0)
 
-    def release(self) -> None:
+    def report_progress(self, progress) -> None:
+        self.volume_pass.progress = progress
+
+    def _release(self) -> None:
         self.volume_pass.release()
-        super().release()
+        super()._release()
+
+
+class VolumeScene:
+    """A volume made ready to draw (a ``ScalarField``) and the options that map its scalars.
+    ``skip_empty=False`` samples every brick (to measure what empty-space skipping saves)."""
+
+    def __init__(self, field: ScalarField, options: VolumeOptions | None = None, *,
+                 skip_empty: bool = True):
+        self.field = field
+        self.options = options if options is not None else VolumeOptions()
+        self.skip_empty = skip_empty
+
+    def default_camera(self) -> Camera:
+        return Camera(up="z")
+
+    def renderer(self, style: Style, camera: Camera, dpi: float | None = None) -> Renderer:
+        return VolumeRenderer(None, style, camera, self.options, dpi, field=self.field,
+                              skip_empty=self.skip_empty)

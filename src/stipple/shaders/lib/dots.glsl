@@ -97,9 +97,10 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
     float rank_share = per_area * sqrt(per_area) * cell_cubed;
     // The densest tones would need cells under a pixel, which put several points in a pixel's
     // one record: the share is held at what cells of FINEST_CELL_PIXELS give, smoothly (the cap
-    // is the same at every scale), and a thicker slab makes up the density.
+    // is the same at every scale), and at all the points there are; a thicker slab makes up
+    // the density.
     float finest = u_cell / (FINEST_CELL_PIXELS * pixel_world);
-    rank_share = min(rank_share, finest * finest * finest);
+    rank_share = min(rank_share, min(finest * finest * finest, 1.0));
     float slab = density * cell_cubed / (rank_share * pixel_world * pixel_world);
     // The coarsest level that holds every point of rank below rank_share: 8^-l >= rank_share
     // (floor(log2) from the float's exponent bits: exact, and no transcendental function).
