@@ -16,9 +16,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import sphere_mesh
+from conftest import PAPER, sphere_mesh
 from stipple.camera import Camera
 from stipple.cli import main
+from stipple.halftone import floyd_steinberg
 
 
 def run_cli(capsys, *args):
@@ -394,30 +395,6 @@ def test_a_terminal_shows_frames_per_second_and_quiet_shows_nothing(monkeypatch,
 
 # -- coherence ---------------------------------------------------------------------------------
 
-def floyd_steinberg(shade: np.ndarray) -> np.ndarray:
-    """Error diffusion of a 0..1 shade image into black and white (0 ink, 255 paper): the
-    screen-space dither the coherence measure is compared against."""
-    image = shade.astype(np.float64).copy()
-    height, width = image.shape
-    out = np.empty((height, width), dtype=np.uint8)
-    for y in range(height):
-        row, below = image[y], image[y + 1] if y + 1 < height else None
-        for x in range(width):
-            old = row[x]
-            new = 1.0 if old >= 0.5 else 0.0
-            out[y, x] = 255 if new else 0
-            error = old - new
-            if x + 1 < width:
-                row[x + 1] += error * 7 / 16
-            if below is not None:
-                if x > 0:
-                    below[x - 1] += error * 3 / 16
-                below[x] += error * 5 / 16
-                if x + 1 < width:
-                    below[x + 1] += error / 16
-    return out
-
-
 def _turned_pair(mesh, turn: float = 1.0, **overrides):
     """Two frames ``turn`` degrees of azimuth apart: (pictures, depths, framings)."""
     from stipple.render import MeshScene, resolve
@@ -434,9 +411,8 @@ def _turned_pair(mesh, turn: float = 1.0, **overrides):
     return pictures, depths, framings
 
 
-# The default dots, and the paper's: one noise texel a dot. (Round dots, once the style has
-# them, belong in this list too.)
-DOT_STYLES = {"default": {}, "texel": {"noise_filter": "nearest", "aa": "none"}}
+# The default dots (round), and the paper's: one noise texel a dot.
+DOT_STYLES = {"default": {}, "texel": PAPER}
 
 
 @pytest.mark.parametrize("dots", DOT_STYLES)

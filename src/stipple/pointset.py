@@ -12,10 +12,10 @@ or shrinks on the page or the tone changes, the same points stay and more are ad
 in rank order: no scale ever swaps one set of dots for another.
 
 - ``blue``: each point jittered in its cell, then relaxed by a few rounds of repulsion kept
-  inside the cell; ranks from a periodic farthest-point order taken level by level (one new
-  point per empty coarse cell, the one farthest from all points before it), so every prefix
-  (the points drawn at a lighter tone) is itself well spaced. Slices through it at any
-  orientation, which is what a surface sees, are well spaced too (tests, docs/quality.md).
+  inside the cell; ranks level by level (one new point, at random, in each empty coarse cell),
+  each level's points in periodic farthest-point order, so every prefix (the points drawn at a
+  lighter tone) is itself well spaced. Slices through it at any orientation, which is what a
+  surface sees, are well spaced too (tests, docs/quality.md).
 - ``white``: each point uniform in its cell, the points of each level and their order chosen
   at random: the baseline.
 
@@ -35,7 +35,7 @@ import numpy as np
 
 CELLS = 32              # cells per side of one period
 LEVELS = 6              # grids of 32³, 16³, ... 1³ cells
-VERSION = 3             # bump when generation changes: cached files carry it in their name
+VERSION = 4             # bump when generation changes: cached files carry it in their name
 KINDS = ("blue", "white")
 RELAX_ROUNDS = 8
 RELAX_RADIUS = 1.6      # cells: neighbours closer than this push each other apart
@@ -65,19 +65,26 @@ def _relaxed_points(rng: np.random.Generator) -> np.ndarray:
     return points
 
 
+def cell_of(n: int) -> np.ndarray:
+    """The cell (x, y, z) of each of ``n`` points: point i lies in cell i of C order over
+    (x, y, z), x slowest (so it is known exactly, whatever rounding a stored position had)."""
+    index = np.arange(n)
+    return np.stack([index // (CELLS * CELLS), index // CELLS % CELLS, index % CELLS], axis=1)
+
+
 def _level_keys(points: np.ndarray, level: int) -> np.ndarray:
     """The index of each point's cell in the grid coarsened ``level`` times."""
     side = CELLS >> level
-    cell = (np.floor(points).astype(np.int64) % CELLS) >> level
+    cell = cell_of(len(points)) >> level
     return (cell[:, 0] * side + cell[:, 1]) * side + cell[:, 2]
 
 
 def nested_ranks(points: np.ndarray, rng: np.random.Generator, farthest: bool) -> np.ndarray:
     """Rank indices 0..n-1, level by level from the coarsest: each level gives every empty cell
-    of its grid one point. ``farthest``: each next point is the one farthest from all points
-    ranked before it among the points of empty cells (a periodic farthest-point order kept to one
-    point per cell, with a max-heap of distances updated within the current largest one);
-    otherwise the points and their order are random."""
+    of its grid one point, chosen at random in the cell. ``farthest``: the level's points are
+    ranked in periodic farthest-point order, each next the one farthest from all points ranked
+    before it (a max-heap of distances updated within the current largest one), so every
+    prefix is well spaced; otherwise in random order."""
     from scipy.spatial import cKDTree
 
     n, period = len(points), float(CELLS)
@@ -111,22 +118,28 @@ def nested_ranks(points: np.ndarray, rng: np.random.Generator, farthest: bool) -
         nearest[near[closer]] = dist2[closer]
         return near[closer], dist2[closer]
 
-    choose(int(rng.integers(n)), 2 * period)
     for level in range(LEVELS - 1, -1, -1):
         keys = _level_keys(points, level)
         filled = np.zeros((CELLS >> level) ** 3, dtype=bool)
         filled[keys[chosen]] = True
-        heap = [(-nearest[j], int(j)) for j in np.nonzero(~chosen & ~filled[keys])[0]]
+        # the level's new points: one at random in each empty cell (choosing the farthest
+        # instead lines the points of a level up in rows on some slices)
+        candidates = rng.permutation(np.nonzero(~chosen & ~filled[keys])[0])
+        _, first = np.unique(keys[candidates], return_index=True)
+        new = candidates[first]
+        is_new = np.zeros(n, dtype=bool)
+        is_new[new] = True
+        heap = [(-nearest[j], int(j)) for j in new]
         heapq.heapify(heap)
         # no distance grows: the largest at the start of a level bounds every update in it
-        radius = float(np.sqrt(nearest[~chosen].max())) * 1.0001 + 1e-9
-        while not filled.all():
+        largest = float(nearest[new].max())
+        radius = 2 * period if not np.isfinite(largest) else np.sqrt(largest) * 1.0001 + 1e-9
+        while heap:
             negative, j = heapq.heappop(heap)
-            if chosen[j] or filled[keys[j]] or -negative != nearest[j]:
+            if chosen[j] or -negative != nearest[j]:
                 continue  # a stale entry
-            filled[keys[j]] = True
             for a, d in zip(*choose(j, radius)):
-                if not chosen[a] and not filled[keys[a]]:
+                if is_new[a] and not chosen[a]:
                     heapq.heappush(heap, (-float(d), int(a)))
     ranks = np.empty(n, dtype=np.int64)
     ranks[np.asarray(order)] = np.arange(n)
@@ -164,13 +177,16 @@ def to_texels(points: np.ndarray, ranks: np.ndarray) -> np.ndarray:
     the tone within any level. (8-bit texels are the cheapest fetch a software rasteriser
     makes.)"""
     texels = np.zeros((level_depth(LEVELS), CELLS, CELLS, 4), dtype=np.uint8)
+    fine_cells = cell_of(len(points))
+    within_fine = np.clip(points - fine_cells, 0.0, 1.0 - 1e-6)
     for level in range(LEVELS):
         side = CELLS >> level
         members_count = len(points) // 8 ** level
         members = np.nonzero(ranks < members_count)[0]
+        cell = fine_cells[members] >> level
         assert len(members) == side ** 3
-        cell = (np.floor(points[members]).astype(np.int64) % CELLS) >> level
-        within = (points[members] % CELLS) / (1 << level) - cell
+        assert len(np.unique((cell[:, 0] * side + cell[:, 1]) * side + cell[:, 2])) == side ** 3
+        within = (fine_cells[members] - (cell << level) + within_fine[members]) / (1 << level)
         z0 = level_depth(level)
         target = np.empty((len(members), 4), dtype=np.uint8)
         target[:, :3] = np.minimum(within * LEVEL_STEPS, LEVEL_STEPS - 1)

@@ -27,7 +27,7 @@ from .io.mesh import MeshData, load_mesh
 from .options import length_to_pixels
 from .passes.dots import tile_capacity
 from .passes.gbuffer import GBuffer
-from .passes.shading import bind_dots, round_dots, screen_texel_uniforms
+from .passes.shading import DotScale, bind_dots, round_dots, screen_texel_uniforms
 from .passes.surface_pass import SurfacePass
 from .progress import Progress, progress_for
 from .style import DOT_PIXELS_RANGE, Style, aa_mode, load_style, style_fields
@@ -129,20 +129,21 @@ def check_round_dot_modes(style: Style) -> None:
                          "--dots texel")
 
 
-FINEST_CELL_PIXELS = 1.2  # as in shaders/lib/dots.glsl
+ZOOM_IN_ROOM = 2.0  # the default framing's finest cells still suit views this much closer
 
 
 def dot_cell(framing, radius: float, height: int) -> float:
-    """The object units of the point set's finest cells (level 0, shaders/lib/dots.glsl): the
-    power of two (over 32) that makes them about FINEST_CELL_PIXELS at the nearest depth the
-    object reaches, as fine as any tone asks for there; farther parts and lighter tones use the
-    coarser levels (up to 32 times the size)."""
+    """The object units of the point set's finest cells (level 0, shaders/lib/dots.glsl) for
+    the default ``framing``: the power of two (over 32) at or below the pixel at the nearest
+    depth the object reaches there, over ZOOM_IN_ROOM. Farther parts, lighter tones and views
+    from farther away use the coarser levels (up to 32 times the size); closer views than that
+    thicken the slab."""
     from .passes.shading import pixel_world
 
     base, per_depth = pixel_world(framing.projection, height)
     nearest = max(-framing.model_view[2, 3] - radius, framing.near)
-    world = base + per_depth * nearest
-    return float(2.0 ** np.floor(np.log2(FINEST_CELL_PIXELS * world * 32.0)) / 32.0)
+    world = (base + per_depth * nearest) / ZOOM_IN_ROOM
+    return float(2.0 ** np.floor(np.log2(world * 32.0)) / 32.0)
 
 
 def noise_scale_for(style: Style, pixels_per_unit: float, dpi: float | None) -> float:
@@ -201,11 +202,10 @@ class Renderer(abc.ABC):
         if self.round_dots:
             check_round_dot_modes(style)
             self.dot_pixels = self._round_dot_pixels(camera)
-            # The cell scale is fixed for the renderer's life, so that as set_camera moves the
-            # view the same points stay (screen scaling) or every dot stays (object scaling).
-            reference = self.framing
-            if style.dot_scaling == "object":
-                reference = frame(camera.replace(zoom=1.0), self.centre, self.radius)
+            # The cell scale is that of the default framing, whatever the view: the same dots
+            # for the same object in every picture, and as set_camera moves the view the same
+            # points stay (screen scaling) or every dot stays (object scaling).
+            reference = frame(camera.replace(zoom=1.0), self.centre, self.radius)
             self.dot_cell = dot_cell(reference, self.radius, self.render_size[1])
         # texel dots of one size on the page (--dots texel --dot-scaling screen)
         self.screen_texels = (style.dots == "texel" and style.dot_scaling == "screen"
@@ -387,9 +387,10 @@ class Renderer(abc.ABC):
                 set_uniforms(program, screen_texel_uniforms(
                     self.framing, self.render_size, self.texel_pixels))
             if self.round_dots:
-                bind_dots(self.ctx, program, self.style, self.framing, self.render_size,
-                          self.dot_pixels, tile_capacity(self.post.dots.tile), self.dot_cell,
-                          self.dot_density_texture())
+                scale = DotScale(self.dot_pixels, self.dot_cell,
+                                 1.0 / (self.framing.pixels_per_unit * self.scale))
+                bind_dots(self.ctx, program, self.style, self.framing, self.render_size, scale,
+                          tile_capacity(self.post.dots.tile), self.dot_density_texture())
         with per_sample_shading(self.ctx, self.aa_kind == "msaa"):
             scene.render(self.gbuffer, self.framing, self.noise_scale, self.light)
 

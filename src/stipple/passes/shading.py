@@ -4,6 +4,8 @@ dots the point set, the tone calibration and the view they are placed in."""
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from ..gpu import units
@@ -95,12 +97,21 @@ def pixel_world(projection: np.ndarray, height: int) -> tuple[float, float]:
     return float(2.0 / (projection[1, 1] * height)), 0.0
 
 
-def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], dot_pixels: float,
-              capacity: float, cell: float, density) -> None:
-    """Bind what the round-dot search (lib/dots.glsl) reads for one view on a ``size`` target
-    with dots ``dot_pixels`` across; ``capacity``: the dots per pixel the dot passes hold;
-    ``cell``: the object units of the point set's finest cells; ``density``: the tone
-    calibration's texture."""
+class DotScale(NamedTuple):
+    """What the round-dot search needs of a renderer beside the view: the dots' diameter in
+    G-buffer pixels, the object units of the point set's finest cells, and of one G-buffer
+    pixel at the default framing (the scale the slab is anchored at)."""
+
+    pixels: float
+    cell: float
+    reference: float
+
+
+def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], scale: DotScale,
+              capacity: float, density) -> None:
+    """Bind what the round-dot search (lib/dots.glsl) reads for one view on a ``size`` target;
+    ``capacity``: the dots per pixel the dot passes hold; ``density``: the tone calibration's
+    texture."""
     from ..pointset import point_texture
 
     point_texture(ctx, style.noise, style.seed).use(units.POINTS)
@@ -120,7 +131,8 @@ def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], dot_pixel
         "u_eye": tuple(float(v) for v in eye),
         "u_pixel_world": pixel_world(framing.projection, size[1]),
         "u_lattice": column_major(lattice_rotation()),
-        "u_dot_diameter": float(dot_pixels),
+        "u_dot_diameter": float(scale.pixels),
         "u_dot_capacity": float(capacity),
-        "u_cell": float(cell),
+        "u_cell": float(scale.cell),
+        "u_reference_world": float(scale.reference),
     })

@@ -66,5 +66,6 @@ float dot_sparseness(float wanted) {
 
 float thinning_distance(float wanted) {
     float spacing = DOT_THIN_SPACING * inversesqrt(max(wanted, 1.0e-6));
-    return min(spacing, DOT_THIN_MAX * u_dot_diameter) * dot_sparseness(wanted);
+    float apart = u_dot_diameter + DOT_THIN_GAP;
+    return min(spacing, min(apart, DOT_THIN_MAX * u_dot_diameter)) * dot_sparseness(wanted);
 }

@@ -31,17 +31,21 @@ uniform vec4 u_eye;                 // object space: the eye (w = 1), or the uni
 uniform vec2 u_pixel_world;         // object units one pixel spans at view depth z: x + y z
 uniform mat3 u_lattice;             // object axes -> point-set axes (a generic rotation)
 uniform float u_cell;               // object units of a level-0 cell
+uniform float u_reference_world;    // object units of a pixel at the default framing's centre
 uniform float u_dot_capacity;       // dots per pixel the tiles of passes/dots.py hold with room
 
 const int DOT_LEVELS = 6;             // grids of 32^3 ... 1^3 cells
 const float SLAB_RATIO = 0.6;         // slab thickness over the spacing of the points drawn
+const float SLAB_DENSITY = 0.15;     // at a mid tone: dots per pixel times the squared diameter
 const float MAX_SLAB_CELLS = 1.5;     // the four steps along the slab cover this many cells
 const float FINEST_CELL_PIXELS = 1.8; // cells below this on the page get no larger share
 
 // One cell of the search: the cell's point becomes this pixel's record if it is the most needed
 // point so far that projects within a pixel of this pixel's centre, lies in the slab, and ranks
-// within the level below ``share`` (the share of the level's points drawn). (Points near a pixel's edge are found by two to four pixels: the copies
-// are identical and the compaction keeps one.)
+// within the level below ``share`` (the share of the level's points drawn). Each point is so
+// found by the two to four pixels around it: a pixel's own ray may miss the cell of a point
+// near the cell's face, and a pixel's one record may go to a more needed point; the copies
+// are identical, and the compaction keeps one.
 void visit_cell(inout vec3 best, ivec3 cell, bool reached, int level, float cell_size,
                 vec3 object_pos, vec3 ray, float half_slab, float share) {
     int side = int(DOT_CELLS) >> level;
@@ -87,28 +91,37 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
     float density = wanted * clamp(u_dot_capacity / wanted, 1.0, excess);
     float pixel_world = u_pixel_world.x + u_pixel_world.y * view_depth;
     // Which points: those of rank below ``rank_share`` (of all level-0 points, density rho =
-    // 1 / u^3) in a slab ``slab`` thick, where rank_share rho slab w^2 = density. The slab is
-    // SLAB_RATIO of the spacing of the points drawn, (rank_share rho)^(-1/3), so
-    // rank_share rho = (n / (a w^2))^(3/2). Both vary smoothly with scale and tone, so the same
-    // points stay where they were as the object moves: the level searched below is only where
-    // to look for them.
-    float per_area = density / (SLAB_RATIO * pixel_world * pixel_world);
+    // 1 / u^3) in a slab ``slab`` thick, where rank_share rho slab w^2 = density. The slab
+    // follows the scale alone (SLAB_RATIO of the spacing of the points a mid tone draws, at
+    // the default framing), so a change of tone only adds or removes points in rank order; and
+    // it follows the scale slowly (as the square root of the pixel's size), so that a change of
+    // scale mostly removes or adds points in rank order too, rather than trading points at the
+    // slab's faces. Both vary smoothly: the same points stay where they were as the object
+    // moves; the level searched below is only where to look for them.
+    float slab = SLAB_RATIO * sqrt(SLAB_RATIO / SLAB_DENSITY) * u_dot_diameter
+               * sqrt(pixel_world * u_reference_world);
     float cell_cubed = u_cell * u_cell * u_cell;
-    float rank_share = per_area * sqrt(per_area) * cell_cubed;
+    float rank_share = density * cell_cubed / (slab * pixel_world * pixel_world);
     // The densest tones would need cells under a pixel, which put several points in a pixel's
     // one record: the share is held at what cells of FINEST_CELL_PIXELS give, smoothly (the cap
     // is the same at every scale), and at all the points there are; a thicker slab makes up
     // the density.
     float finest = u_cell / (FINEST_CELL_PIXELS * pixel_world);
-    rank_share = min(rank_share, min(finest * finest * finest, 1.0));
-    float slab = density * cell_cubed / (rank_share * pixel_world * pixel_world);
+    float held = min(rank_share, min(finest * finest * finest, 1.0));
+    slab *= rank_share / held;
+    rank_share = held;
     // The coarsest level that holds every point of rank below rank_share: 8^-l >= rank_share
     // (floor(log2) from the float's exponent bits: exact, and no transcendental function).
     int octaves = ((floatBitsToInt(1.0 / rank_share) >> 23) & 255) - 127;
     int level = clamp(octaves / 3, 0, DOT_LEVELS - 1);
     float cell_size = u_cell * float(1 << level);
+    // Views far beyond the cell scale's range (the object tiny on the page) would need a slab
+    // wider than the steps cover: cover what they do, with a larger share for the density.
+    if (slab > MAX_SLAB_CELLS * cell_size) {
+        slab = MAX_SLAB_CELLS * cell_size;
+        rank_share = density * cell_cubed / (slab * pixel_world * pixel_world);
+    }
     float share = min(rank_share * float(1 << (3 * level)), 1.0);  // of the level's points
-    slab = min(slab, MAX_SLAB_CELLS * cell_size);
     float half_slab = 0.5 * slab;
 
     // Walk the slab's stretch of the ray through the level's cells (3D DDA), four cells.
