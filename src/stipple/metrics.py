@@ -270,17 +270,45 @@ def chance_coherence(frame_a: np.ndarray, frame_b: np.ndarray, depth_a: np.ndarr
     return float(density[row, column].mean())
 
 
-def flicker(frames: Sequence[np.ndarray], sigma: float = 1.5) -> float:
+def flicker(frames: Sequence[np.ndarray], sigma: float = 1.5, *,
+            depths: Sequence[np.ndarray] | None = None,
+            framings: Sequence[Any] | None = None, margin: int = 4) -> float:
     """The mean per-pixel change (0..1 of full scale) of the frames blurred by a Gaussian of
-    ``sigma`` pixels, between consecutive frames; 0 for fewer than two frames."""
+    ``sigma`` pixels, between consecutive frames; 0 for fewer than two frames.
+
+    With ``depths`` and ``framings`` (each frame's window depth and matrices, as ``coherence``
+    takes them) the change follows the object: each pixel of the object in frame A, ``margin``
+    pixels or more inside its outline, is compared with the blurred frame B where that point of
+    the surface lands. Dots that move with the object then count nothing and only dots that
+    appear, vanish or change count; without them, a pattern that merely moves across the
+    pixels counts as flicker too.
+    """
     from scipy import ndimage
 
-    previous, changes = None, []
-    for frame in frames:
-        blurred = ndimage.gaussian_filter(_grey(frame).astype(np.float64) / 255.0, sigma)
-        if previous is not None:
-            changes.append(float(np.abs(blurred - previous).mean()))
-        previous = blurred
+    blurred = [ndimage.gaussian_filter(_grey(frame).astype(np.float64) / 255.0, sigma)
+               for frame in frames]
+    if len(blurred) < 2:
+        return 0.0
+    if depths is None or framings is None:
+        return float(np.mean([np.abs(b - a).mean() for a, b in zip(blurred, blurred[1:])]))
+    changes = []
+    for index in range(len(blurred) - 1):
+        depth_a, depth_b = np.asarray(depths[index]), np.asarray(depths[index + 1])
+        inside = ndimage.binary_erosion(depth_a < 1.0, iterations=margin)
+        ys, xs, x_b, y_b, _distance = reproject(depth_a, framings[index],
+                                                framings[index + 1], mask=inside)
+        height, width = depth_b.shape
+        inside_b = ndimage.binary_erosion(depth_b < 1.0, iterations=margin)
+        column = np.floor(x_b).astype(np.int64)
+        row = np.floor(y_b).astype(np.int64)
+        kept = (column >= 0) & (column < width) & (row >= 0) & (row < height)
+        kept[kept] = inside_b[row[kept], column[kept]]
+        if not kept.any():
+            continue
+        # B's blurred picture at the landing point, bilinear (pixel centres at +0.5)
+        landed = ndimage.map_coordinates(blurred[index + 1],
+                                         [y_b[kept] - 0.5, x_b[kept] - 0.5], order=1)
+        changes.append(float(np.abs(landed - blurred[index][ys[kept], xs[kept]]).mean()))
     return float(np.mean(changes)) if changes else 0.0
 
 

@@ -2,8 +2,10 @@
 // round-dot passes (passes/dots.py). A tile is a uvec4 of packed dots sorted ascending, empty
 // slots DOT_EMPTY last. A packed dot, from the top bit down:
 //   priority code (8 bits: 0 the most needed dot, 255 empty) | grey (1) |
-//   thinning distance (5: 0..31 of DOT_THIN_MAX diameters) | y (8) | x (8) | state (2),
-// the centre in 1/256 of the tile; state 0 undecided, 1 kept, 2 dropped (dots/thin.glsl).
+//   thinning distance (7: 0..127 of DOT_THIN_MAX diameters) | y (7) | x (7) | state (2),
+// the centre in 1/128 of the tile; state 0 undecided, 1 kept, 2 dropped (dots/thin.glsl).
+// The distance is stored as finely as the centre: a step of it would decide pairs of dots
+// near the distance one way or the other as a dot's centre moves from pixel to pixel.
 // The bits above the state are the dot's key: sorting by it sorts by priority, and the other
 // bits break ties, so two different dots never compare equal. DOT_TILE is a define, so every
 // loop over a tile has a fixed length.
@@ -17,10 +19,10 @@ const uint DOT_KEPT = 1u;
 const uint DOT_DROPPED = 2u;
 
 uint pack_dot(float code, bool grey, float thinning, vec2 in_tile) {
-    uvec2 position = uvec2(clamp(floor(in_tile / TILE * 256.0), 0.0, 255.0));
-    uint distance = uint(clamp(floor(thinning / DOT_THIN_MAX * 31.0 + 0.5), 0.0, 31.0));
-    return (uint(code) << 24) | (uint(grey) << 23) | (distance << 18)
-         | (position.y << 10) | (position.x << 2);
+    uvec2 position = uvec2(clamp(floor(in_tile / TILE * 128.0), 0.0, 127.0));
+    uint distance = uint(clamp(floor(thinning / DOT_THIN_MAX * 127.0 + 0.5), 0.0, 127.0));
+    return (uint(code) << 24) | (uint(grey) << 23) | (distance << 16)
+         | (position.y << 9) | (position.x << 2);
 }
 
 uint dot_key(uint dot) {
@@ -37,8 +39,8 @@ uint with_state(uint dot, uint state) {
 
 // The centre of a packed dot of tile ``tile``, in pixels of the target.
 vec2 dot_centre(uint dot, ivec2 tile) {
-    vec2 position = vec2(float((dot >> 2) & 255u), float((dot >> 10) & 255u)) + 0.5;
-    return (vec2(tile) + position / 256.0) * TILE;
+    vec2 position = vec2(float((dot >> 2) & 127u), float((dot >> 9) & 127u)) + 0.5;
+    return (vec2(tile) + position / 128.0) * TILE;
 }
 
 bool dot_is_grey(uint dot) {
@@ -47,12 +49,15 @@ bool dot_is_grey(uint dot) {
 
 // The thinning distance in pixels.
 float dot_reach(uint dot) {
-    return float((dot >> 18) & 31u) / 31.0 * DOT_THIN_MAX * u_dot_diameter;
+    return float((dot >> 16) & 127u) / 127.0 * DOT_THIN_MAX * u_dot_diameter;
 }
 
 // The four lowest of ``tile`` and ``dot``, sorted; a dot already there is not added twice.
+// The copies of one dot found by different pixels share their centre to the bit but may
+// differ by one in the priority code (each pixel rounds its own share): the centre decides.
 uvec4 insert_dot(uvec4 tile, uint dot) {
-    if (any(equal(tile, uvec4(dot)))) {
+    const uint PLACE = 0xFFFCu;  // the centre's bits (y, x)
+    if (any(equal(tile & uvec4(PLACE), uvec4(dot & PLACE)))) {
         return tile;
     }
     uint w = min(tile.w, dot);

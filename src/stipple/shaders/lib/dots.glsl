@@ -18,7 +18,7 @@
 // shrinks on the page, dots are added or removed in rank order, never shrunk, grown or swapped.
 //
 // Written for a software rasteriser as much as for a GPU: every pixel runs the same fixed
-// sequence (four steps along the slab), with no loops whose length differs from pixel to pixel.
+// sequence (SEARCH_STEPS steps along the slab), with no loops whose length differs from pixel to pixel.
 
 #include "lib/dot_tone.glsl"
 #include "lib/view_to_object.glsl"
@@ -37,8 +37,11 @@ uniform float u_dot_capacity;       // dots per pixel the tiles of passes/dots.p
 const int DOT_LEVELS = 6;             // grids of 32^3 ... 1^3 cells
 const float SLAB_RATIO = 0.6;         // slab thickness over the spacing of the points drawn
 const float SLAB_DENSITY = 0.15;     // at a mid tone: dots per pixel times the squared diameter
-const float MAX_SLAB_CELLS = 1.5;     // the four steps along the slab cover this many cells
+const float MAX_SLAB_CELLS = 1.5;     // the walk along the slab covers this many cells
 const float FINEST_CELL_PIXELS = 1.8; // cells below this on the page get no larger share
+const int SEARCH_STEPS = 6;           // cells walked along the ray
+const float MAX_SEARCH_TILT = 2.0;    // the tilt's tangent the walk allows for
+const float MIN_FACING = 0.05;        // the slab along grazing rays is held at 20 times its depth
 
 // One cell of the search: the cell's point becomes this pixel's record if it is the most needed
 // point so far that projects within a pixel of this pixel's centre, lies in the slab, and ranks
@@ -47,7 +50,7 @@ const float FINEST_CELL_PIXELS = 1.8; // cells below this on the page get no lar
 // near the cell's face, and a pixel's one record may go to a more needed point; the copies
 // are identical, and the compaction keeps one.
 void visit_cell(inout vec3 best, ivec3 cell, bool reached, int level, float cell_size,
-                vec3 object_pos, vec3 ray, float half_slab, float share) {
+                vec3 object_pos, vec4 plane, float half_slab, vec3 share_field) {
     int side = int(DOT_CELLS) >> level;
     ivec3 wrapped = cell & (side - 1);
     int depth = 2 * int(DOT_CELLS) - (2 * int(DOT_CELLS) >> level);
@@ -59,9 +62,10 @@ void visit_cell(inout vec3 best, ivec3 cell, bool reached, int level, float cell
     vec4 clip = u_object_to_clip * vec4(point, 1.0);
     vec2 local = (clip.xy / clip.w * 0.5 + 0.5) * u_screen_size - floor(gl_FragCoord.xy);
     bool near = all(greaterThan(local, vec2(-0.5))) && all(lessThan(local, vec2(1.5)));
+    float share = min(share_field.x + dot(share_field.yz, local - 0.5), 1.0);
     float priority = texel.w / share;
     bool take = reached && near && texel.w < share && priority < best.x
-             && abs(dot(point - object_pos, ray)) <= half_slab;
+             && abs(dot(point - object_pos, plane.xyz)) <= half_slab * plane.w;
     // the centre, quantised to 1/8 pixel, as the same code from whichever pixel finds it
     vec2 code = floor((local + 0.5) * 8.0);
     best = take ? vec3(priority, code) : best;
@@ -72,10 +76,15 @@ void visit_cell(inout vec3 best, ivec3 cell, bool reached, int level, float cell
 // rank over the threshold; the offset code holds the centre in 1/8 pixel from -0.5 to 1.5 of
 // this pixel along x (high four bits) and y.
 vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
-    if (shade >= EMPTY_SHADE || shade < SOLID_SHADE) {
-        return vec2(0.0);
-    }
+    bool stippled = shade < EMPTY_SHADE && shade >= SOLID_SHADE;
     vec3 ray = u_eye.w > 0.5 ? normalize(object_pos - u_eye.xyz) : u_eye.xyz;
+    // The slab is measured along the ray from the surface's tangent plane, not from this
+    // pixel's surface point: each point is so judged the same by every pixel that finds it
+    // (the plane through any of them is the same plane, to the curvature over a pixel), and
+    // a point near the slab's face does not come and go as the pixels move over the surface.
+    // (distance along the ray = distance to the plane / |cos| of the ray to the normal.)
+    vec3 object_normal = normalize(u_view_to_object * normal);
+    vec4 plane = vec4(object_normal, max(abs(dot(ray, object_normal)), MIN_FACING));
     // the tilt to the optical axis stands in for the tilt to this pixel's ray (within a few
     // per cent at the field of view of a drawing), a normalisation cheaper
     float wanted = dots_wanted(shade, abs(normal.z));
@@ -121,12 +130,31 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
         slab = MAX_SLAB_CELLS * cell_size;
         rank_share = density * cell_cubed / (slab * pixel_world * pixel_world);
     }
-    float share = min(rank_share * float(1 << (3 * level)), 1.0);  // of the level's points
+    // The share at the point itself, from the share here and its slope over the page: every
+    // pixel that finds a point then judges it by the same share, to first order, so a point
+    // near the threshold does not come and go as the pixels move over it. (Derivatives of
+    // the share of all points, whose level does not matter, before any pixel leaves.)
+    // The slope is held to a quarter of the share per pixel: a 2x2 quad that straddles an
+    // outline or the edge of the stippled tones has no meaningful slope.
+    vec2 slope = clamp(vec2(dFdx(rank_share), dFdy(rank_share)),
+                       vec2(-0.25 * rank_share), vec2(0.25 * rank_share));
+    if (!stippled) {
+        return vec2(0.0);
+    }
+    float level_points = float(1 << (3 * level));
+    vec3 share_field = vec3(rank_share, slope) * level_points;  // of the level's points
     float half_slab = 0.5 * slab;
 
-    // Walk the slab's stretch of the ray through the level's cells (3D DDA), four cells.
-    vec3 start = u_lattice * (object_pos - ray * half_slab) / cell_size;
-    vec3 along = (u_lattice * ray) * (slab / cell_size);
+    // Walk the slab's stretch of the ray through the level's cells (3D DDA), SEARCH_STEPS
+    // cells. A point this pixel may claim lies up to a pixel and a half aside of its ray, where
+    // a tilted surface, and the slab with it, sits deeper or shallower by that much times the
+    // tilt's tangent: the stretch walked is so much longer (the tangent held at
+    // MAX_SEARCH_TILT; beyond, near outlines, the pixels nearer the point find it).
+    float facing = plane.w;
+    float tilt_tangent = min(sqrt(max(1.0 - facing * facing, 0.0)) / facing, MAX_SEARCH_TILT);
+    float half_walk = half_slab + 1.5 * pixel_world * tilt_tangent;
+    vec3 start = u_lattice * (object_pos - ray * half_walk) / cell_size;
+    vec3 along = (u_lattice * ray) * (2.0 * half_walk / cell_size);
     vec3 magnitude = max(abs(along), vec3(1.0e-6));
     ivec3 step_sign = ivec3(sign(along) + vec3(equal(along, vec3(0.0))));
     vec3 t_delta = 1.0 / magnitude;
@@ -135,8 +163,8 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
     vec3 t_next = to_edge * t_delta;
     vec3 best = vec3(2.0, 0.0, 0.0);
     float t = 0.0;
-    for (int i = 0; i < 4; ++i) {
-        visit_cell(best, cell, t <= 1.0, level, cell_size, object_pos, ray, half_slab, share);
+    for (int i = 0; i < SEARCH_STEPS; ++i) {
+        visit_cell(best, cell, t <= 1.0, level, cell_size, object_pos, plane, half_slab, share_field);
         bool by_x = t_next.x <= t_next.y && t_next.x <= t_next.z;
         bool by_y = !by_x && t_next.y <= t_next.z;
         vec3 axis = vec3(by_x, by_y, !by_x && !by_y);
