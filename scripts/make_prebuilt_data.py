@@ -1,5 +1,5 @@
 """Write the data stipple ships prebuilt because making it takes longer than a render: the
-default round-dot point sets (blue and white, seed 0) and their tone calibrations, into
+default round-dot point set (blue, seed 0) and the tone calibrations of blue and white, into
 src/stipple/data. The files are exactly what stipple would cache on first use; run this after
 changing pointset.py or calibration.py (their VERSION numbers name the files)."""
 
@@ -16,17 +16,24 @@ from stipple import calibration, pointset
 DATA = Path(__file__).resolve().parent.parent / "src" / "stipple" / "data"
 
 
-def main() -> None:
-    for old in list(DATA.glob("pointset-*")) + list(DATA.glob("calibration-*.npy")):
+def main(argv: list[str]) -> None:
+    """``--calibration``: keep the shipped point set (its VERSION unchanged) and measure the
+    calibrations again, after a change to the dot passes."""
+    calibration_only = "--calibration" in argv
+    for old in list(DATA.glob("calibration-*.npy")):
         old.unlink()
+    if not calibration_only:
+        for old in DATA.glob("pointset-*"):
+            old.unlink()
     for kind in pointset.KINDS:
-        start = time.perf_counter()
-        points, ranks = pointset.generate(kind, 0)
-        np.savez(DATA / pointset._file_name(kind, 0), points=points.astype(np.float32),
-                 ranks=ranks.astype(np.int32))
-        print(f"{kind} point set: {time.perf_counter() - start:.1f} s", file=sys.stderr)
-        pointset.point_set.cache_clear()
-        pointset.point_texels.cache_clear()
+        if not calibration_only:
+            start = time.perf_counter()
+            points, ranks = pointset.generate(kind, 0)
+            if kind == "blue":  # white sets take a fraction of a second: made on first use
+                pointset.save(DATA / pointset._file_name(kind, 0), points, ranks)
+            print(f"{kind} point set: {time.perf_counter() - start:.1f} s", file=sys.stderr)
+            pointset.point_set.cache_clear()
+            pointset.point_texels.cache_clear()
         for size in calibration.SIZES:
             start = time.perf_counter()
             table = calibration.invert(calibration.measure_ink(kind, 0, size))
@@ -36,4 +43,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])

@@ -9,7 +9,7 @@ import pytest
 
 import stipple
 from stipple import metrics
-from conftest import interior, quad_mesh, sphere_mesh
+from conftest import PAPER, interior, quad_mesh, sphere_mesh
 
 
 def constant(shade: float, **overrides):
@@ -180,6 +180,80 @@ def test_object_scaling_keeps_the_same_dots_at_every_zoom(gl, sphere):
         centres.append((dots.centres - 200.0) / zoom)
     distance, _ = cKDTree(centres[1]).query(centres[0][np.hypot(*centres[0].T) < 80])
     assert np.median(distance) < 0.5
+
+
+# -- in motion ---------------------------------------------------------------------------------
+
+def frames_of(mesh, cameras, **overrides):
+    """(pictures, depths, framings) of ``mesh`` seen through each of ``cameras`` in turn."""
+    from stipple.render import MeshScene, resolve
+
+    style, camera = resolve(None, cameras[0], **overrides)
+    pictures, depths, framings = [], [], []
+    with MeshScene(stipple.load_mesh(mesh)).renderer(style, camera) as renderer:
+        for view in cameras:
+            renderer.set_camera(view)
+            renderer.draw()
+            pictures.append(np.asarray(renderer.read()))
+            depths.append(renderer.read_depth())
+            framings.append(renderer.framing)
+    return pictures, depths, framings
+
+
+def test_dots_follow_a_turn_where_screen_halftones_do_not(gl, sphere):
+    """Under a 1 degree turn of an orthographic sphere, the ink of the round dots lands on ink
+    after the known motion; ordered dithering and error diffusion of the same shade images,
+    which are tied to the screen, score about what a fresh pattern would."""
+    from stipple.camera import Camera
+    from stipple.halftone import bayer, floyd_steinberg
+
+    cameras = [Camera(size=(320, 240), projection="ortho", view=(azimuth, 10.0))
+               for azimuth in (20.0, 21.0)]
+    (a, b), (depth_a, depth_b), (framing_a, framing_b) = frames_of(sphere, cameras)
+    (shade_a, shade_b), _, _ = frames_of(sphere, cameras, tone="plain")
+    table = {"round dots": (a, b)}
+    for name, halftone in (("Bayer", bayer), ("Floyd-Steinberg", floyd_steinberg)):
+        table[name] = [np.where(depth < 1.0, halftone(shade / 255.0), 255).astype(np.uint8)
+                       for shade, depth in ((shade_a, depth_a), (shade_b, depth_b))]
+    scores = {}
+    for name, (first, second) in table.items():
+        scores[name] = (
+            metrics.coherence(first, second, depth_a, framing_a, framing_b, depth_b=depth_b),
+            metrics.chance_coherence(first, second, depth_a, framing_a, framing_b,
+                                     depth_b=depth_b))
+    print("\n1 degree turn, orthographic sphere: coherence (chance)")
+    for name, (score, chance) in scores.items():
+        print(f"  {name:16s} {score:.3f} ({chance:.3f})")
+    # measured: round dots 0.885 (chance 0.666), Bayer 0.766 (0.664), Floyd-Steinberg 0.691
+    # (0.669): the ordered dither's small cells keep some ink in place under a small motion
+    gain = {name: score - chance for name, (score, chance) in scores.items()}
+    assert scores["round dots"][0] >= 0.85
+    assert gain["round dots"] >= 2.0 * gain["Bayer"], gain
+    assert abs(gain["Floyd-Steinberg"]) < 0.05, gain
+
+
+def test_a_zoom_changes_the_blurred_picture_less_than_the_papers_dots(gl):
+    """Zooming out from 1 to 1/8, eight pairs of frames 1 per cent apart: following the
+    object, the blurred picture of the round dots (anti-aliased, as an animation draws them)
+    changes less from frame to frame than that of the paper's texel dots, which the pixels
+    resample every frame. (Measured: 0.82 times; dots that come and go as the object shrinks,
+    and the thinning's choices among close candidates near outlines, make up the rest.)"""
+    from stipple.camera import Camera
+    from stipple.io.mesh import bunny
+
+    zooms = np.geomspace(1.0, 0.125, 8)
+    flickers = {}
+    for name, overrides in (("round", dict(aa="analytic")), ("texel", PAPER)):
+        values = []
+        for zoom in zooms:  # eight short runs of two frames, 1 per cent apart
+            cameras = [Camera(size=(480, 360), projection="ortho", zoom=z)
+                       for z in (zoom, zoom * 0.99)]
+            pictures, depths, framings = frames_of(bunny(), cameras, ambient=0.6, diffuse=0.0,
+                                                   **overrides)
+            values.append(metrics.flicker(pictures, 1.5, depths=depths, framings=framings))
+        flickers[name] = float(np.mean(values))
+    print(f"\nzoom flicker (sigma 1.5 px, following the object): {flickers}")
+    assert flickers["round"] <= 0.9 * flickers["texel"], flickers
 
 
 # -- the mesh and the volume paths, and the passes after ---------------------------------------

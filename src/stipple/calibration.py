@@ -31,7 +31,7 @@ TILTS = np.array([0.12, 0.25, 0.5, 0.75, 1.0])
 LAMBDAS = np.geomspace(0.01, 6.0, 24)
 SIZES = (2.0, 3.0, 4.0, 6.0, 9.0, 14.0)  # dot diameters measured; larger ones use the last
 ZOOMS = (1.0, 2 ** 0.25, 2 ** 0.5, 2 ** 0.75)  # an octave of scale: every level phase
-VERSION = 2  # bumped with any change to the dot passes that changes the ink they draw
+VERSION = 4  # bumped with any change to the dot passes that changes the ink they draw
 
 
 def poisson_table() -> np.ndarray:
@@ -69,9 +69,9 @@ def measure_ink(kind: str, seed: int, dot_pixels: float, *, size: int | None = N
                 lambdas=LAMBDAS, tilts=TILTS, zooms=ZOOMS, **style) -> np.ndarray:
     """[tilt, lambda]: the ink drawn on flat quads when every pixel asks for ``lambda`` dots
     per disc area, averaged over ``zooms`` (an octave of the point set's levels)."""
-    from .camera import Camera
+    from .camera import Camera, frame
     from .metrics import ink_fraction
-    from .render import SurfaceRenderer, resolve
+    from .render import SurfaceRenderer, dot_cell, resolve
 
     side = size or int(min(max(24 * dot_pixels, 256), 640))
     ink = np.zeros((len(tilts), len(lambdas)))
@@ -88,6 +88,13 @@ def measure_ink(kind: str, seed: int, dot_pixels: float, *, size: int | None = N
             for j, lam in enumerate(lambdas):
                 renderer = SurfaceRenderer(mesh, chosen, camera)
                 try:
+                    # the cells of a quad filling the view at the octave's start, as those of
+                    # any object at its default framing (not of the long quad's far larger
+                    # bounding sphere, which would put every tilt beyond the cells' range)
+                    reference = frame(camera.replace(zoom=fill), renderer.centre,
+                                      renderer.radius)
+                    renderer.dot_cell = dot_cell(reference, renderer.radius,
+                                                 renderer.render_size[1], renderer.dot_pixels)
                     renderer.dot_table = constant_table(float(lam))
                     renderer.draw()
                     picture = np.asarray(renderer.read())

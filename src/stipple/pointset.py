@@ -19,8 +19,12 @@ in rank order: no scale ever swaps one set of dots for another.
 - ``white``: each point uniform in its cell, the points of each level and their order chosen
   at random: the baseline.
 
-Generating a blue set takes about ten seconds, so sets are cached on disk (the user cache
-folder) and the default one ships prebuilt in ``stipple/data``.
+Generating a blue set takes about forty seconds of one core (a white one a fraction of a
+second), so sets are cached on disk (the user cache folder) and the default blue one ships
+prebuilt in ``stipple/data``.
+
+The period is 64 cells: the tones of a drawing use the coarser levels, and a period of few
+points of the level in use would show on the page as a repeating pattern.
 """
 
 from __future__ import annotations
@@ -33,9 +37,9 @@ from pathlib import Path
 
 import numpy as np
 
-CELLS = 32              # cells per side of one period
-LEVELS = 6              # grids of 32³, 16³, ... 1³ cells
-VERSION = 4             # bump when generation changes: cached files carry it in their name
+CELLS = 64              # cells per side of one period
+LEVELS = 7              # grids of 64³, 32³, ... 1³ cells
+VERSION = 5             # bump when generation changes: cached files carry it in their name
 KINDS = ("blue", "white")
 RELAX_ROUNDS = 8
 RELAX_RADIUS = 1.6      # cells: neighbours closer than this push each other apart
@@ -205,10 +209,31 @@ def _file_name(kind: str, seed: int) -> str:
     return f"pointset-v{VERSION}-{kind}-{seed}.npz"
 
 
+POSITION_STEPS = 1 << 16  # a stored position is the offset in its cell in 1/65536 of a cell
+
+
+def save(path: Path, points: np.ndarray, ranks: np.ndarray) -> None:
+    """Write a set compactly: each point's offset in its cell as 16-bit integers (the cell is
+    implied by the point's index, ``cell_of``) and the rank indices, compressed."""
+    offsets = np.floor((points - cell_of(len(points))) * POSITION_STEPS)
+    np.savez_compressed(path, offsets=np.clip(offsets, 0, POSITION_STEPS - 1).astype(np.uint16),
+                        ranks=ranks.astype(np.int32))
+
+
+def load(path) -> tuple[np.ndarray, np.ndarray]:
+    """(points, rank indices) of a file ``save`` wrote; ValueError for any other file."""
+    with np.load(path) as data:
+        offsets, ranks = data["offsets"], data["ranks"].astype(np.int64)
+    if offsets.shape != (CELLS ** 3, 3) or ranks.shape != (CELLS ** 3,):
+        raise ValueError(f"{path}: not a point set of {CELLS}^3 points")
+    return cell_of(len(offsets)) + (offsets.astype(np.float64) + 0.5) / POSITION_STEPS, ranks
+
+
 @lru_cache(maxsize=4)
 def point_set(kind: str, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """(points, rank indices) of set ``kind`` with ``seed``: prebuilt, cached on disk, or
-    generated (and then cached, when the cache folder is writable)."""
+    generated (and then cached, when the cache folder is writable). Points come back as
+    stored, whichever way they were found, so a render is the same on first use and after."""
     name = _file_name(kind, seed)
     prebuilt = resources.files("stipple").joinpath("data", name)
     candidates = [prebuilt] if prebuilt.is_file() else []
@@ -216,10 +241,8 @@ def point_set(kind: str, seed: int) -> tuple[np.ndarray, np.ndarray]:
     candidates.append(cached)
     for candidate in candidates:
         try:
-            with resources.as_file(candidate) as path, np.load(path) as data:
-                points, ranks = data["points"].astype(np.float64), data["ranks"]
-            if points.shape == (CELLS ** 3, 3) and ranks.shape == (CELLS ** 3,):
-                return points, ranks
+            with resources.as_file(candidate) as path:
+                return load(path)
         except (OSError, ValueError, KeyError):
             pass
     points, ranks = generate(kind, seed)
@@ -227,11 +250,14 @@ def point_set(kind: str, seed: int) -> tuple[np.ndarray, np.ndarray]:
         cached.parent.mkdir(parents=True, exist_ok=True)
         temporary = cached.with_name(f".{name}.{os.getpid()}.part")
         with open(temporary, "wb") as handle:
-            np.savez(handle, points=points.astype(np.float32), ranks=ranks.astype(np.int32))
+            save(handle, points, ranks)
         os.replace(temporary, cached)
+        return load(cached)
     except OSError:
         pass  # a read-only home: generate again next time
-    return points.astype(np.float32).astype(np.float64), ranks
+    offsets = np.floor((points - cell_of(len(points))) * POSITION_STEPS)
+    offsets = np.clip(offsets, 0, POSITION_STEPS - 1)
+    return cell_of(len(points)) + (offsets + 0.5) / POSITION_STEPS, ranks
 
 
 @lru_cache(maxsize=4)

@@ -132,18 +132,23 @@ def check_round_dot_modes(style: Style) -> None:
 ZOOM_IN_ROOM = 2.0  # the default framing's finest cells still suit views this much closer
 
 
-def dot_cell(framing, radius: float, height: int) -> float:
+def dot_cell(framing, radius: float, height: int, dot_pixels: float) -> float:
     """The object units of the point set's finest cells (level 0, shaders/lib/dots.glsl) for
-    the default ``framing``: the power of two (over 32) at or below the pixel at the nearest
-    depth the object reaches there, over ZOOM_IN_ROOM. Farther parts, lighter tones and views
-    from farther away use the coarser levels (up to 32 times the size); closer views than that
-    thicken the slab."""
-    from .passes.shading import pixel_world
+    the default ``framing`` and dots ``dot_pixels`` wide: the power of two (over the set's
+    CELLS) at or below the finest spacing the search draws (FINEST_CELL_PIXELS, or
+    DENSEST_SPACING of a diameter for large dots) at the nearest depth the object reaches
+    there, over ZOOM_IN_ROOM. No finer: finer cells would only shrink the period of the set,
+    which light tones, drawn from its coarse levels, would show as a repeating pattern.
+    Farther parts, lighter tones and views from farther away use the coarser levels; closer
+    views than ZOOM_IN_ROOM thicken the slab."""
+    from .passes.shading import DENSEST_SPACING, FINEST_CELL_PIXELS, pixel_world
+    from .pointset import CELLS
 
     base, per_depth = pixel_world(framing.projection, height)
     nearest = max(-framing.model_view[2, 3] - radius, framing.near)
-    world = (base + per_depth * nearest) / ZOOM_IN_ROOM
-    return float(2.0 ** np.floor(np.log2(world * 32.0)) / 32.0)
+    spacing = max(FINEST_CELL_PIXELS, DENSEST_SPACING * dot_pixels)
+    world = (base + per_depth * nearest) * spacing / ZOOM_IN_ROOM
+    return float(2.0 ** np.floor(np.log2(world * CELLS)) / CELLS)
 
 
 def noise_scale_for(style: Style, pixels_per_unit: float, dpi: float | None) -> float:
@@ -206,7 +211,8 @@ class Renderer(abc.ABC):
             # for the same object in every picture, and as set_camera moves the view the same
             # points stay (screen scaling) or every dot stays (object scaling).
             reference = frame(camera.replace(zoom=1.0), self.centre, self.radius)
-            self.dot_cell = dot_cell(reference, self.radius, self.render_size[1])
+            self.dot_cell = dot_cell(reference, self.radius, self.render_size[1],
+                                     dot_pixels_for(style, self.dpi) * self.scale)
         # texel dots of one size on the page (--dots texel --dot-scaling screen)
         self.screen_texels = (style.dots == "texel" and style.dot_scaling == "screen"
                               and style.noise_scale is None and style.tone != "plain")
@@ -387,8 +393,7 @@ class Renderer(abc.ABC):
                 set_uniforms(program, screen_texel_uniforms(
                     self.framing, self.render_size, self.texel_pixels))
             if self.round_dots:
-                scale = DotScale(self.dot_pixels, self.dot_cell,
-                                 1.0 / (self.framing.pixels_per_unit * self.scale))
+                scale = DotScale(self.dot_pixels, self.dot_cell)
                 bind_dots(self.ctx, program, self.style, self.framing, self.render_size, scale,
                           tile_capacity(self.post.dots.tile), self.dot_density_texture())
         with per_sample_shading(self.ctx, self.aa_kind == "msaa"):

@@ -10,8 +10,16 @@ import numpy as np
 
 from ..gpu import units
 from ..gpu.programs import column_major, set_uniforms
+from .. import pointset
 from ..noise import noise_sampler, noise_textures
 from ..style import Style, aa_mode
+
+
+# Round dots: the finest spacing of points the search draws, in pixels of the page (denser tones
+# take a thicker slab instead: a pixel holds one record); and the spacing of the densest tone
+# stippled, in dot diameters (calibration.LAMBDAS reaches 6 dots per disc area).
+FINEST_CELL_PIXELS = 1.8
+DENSEST_SPACING = 0.4
 
 
 def round_dots(style: Style) -> bool:
@@ -26,6 +34,10 @@ def style_defines(style: Style) -> dict[str, object]:
     return {
         "DOTS_ROUND": dots,
         "DOTS_UNTHINNED": dots and style.noise == "white",
+        # the point set's shape (stipple/pointset.py) and the finest spacing searched
+        "DOT_CELLS": pointset.CELLS if dots else None,
+        "DOT_LEVELS": pointset.LEVELS if dots else None,
+        "DOT_FINEST_PIXELS": FINEST_CELL_PIXELS if dots else None,
         # texel dots that keep their size on the page (lib/noise.glsl)
         "NOISE_SCREEN": (style.dots == "texel" and style.dot_scaling == "screen"
                          and style.noise_scale is None and style.tone != "plain"),
@@ -99,12 +111,10 @@ def pixel_world(projection: np.ndarray, height: int) -> tuple[float, float]:
 
 class DotScale(NamedTuple):
     """What the round-dot search needs of a renderer beside the view: the dots' diameter in
-    G-buffer pixels, the object units of the point set's finest cells, and of one G-buffer
-    pixel at the default framing (the scale the slab is anchored at)."""
+    G-buffer pixels and the object units of the point set's finest cells."""
 
     pixels: float
     cell: float
-    reference: float
 
 
 def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], scale: DotScale,
@@ -134,5 +144,4 @@ def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], scale: Do
         "u_dot_diameter": float(scale.pixels),
         "u_dot_capacity": float(capacity),
         "u_cell": float(scale.cell),
-        "u_reference_world": float(scale.reference),
     })

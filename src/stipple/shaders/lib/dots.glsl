@@ -31,16 +31,14 @@ uniform vec4 u_eye;                 // object space: the eye (w = 1), or the uni
 uniform vec2 u_pixel_world;         // object units one pixel spans at view depth z: x + y z
 uniform mat3 u_lattice;             // object axes -> point-set axes (a generic rotation)
 uniform float u_cell;               // object units of a level-0 cell
-uniform float u_reference_world;    // object units of a pixel at the default framing's centre
 uniform float u_dot_capacity;       // dots per pixel the tiles of passes/dots.py hold with room
 
-const int DOT_LEVELS = 6;             // grids of 32^3 ... 1^3 cells
+// DOT_CELLS (cells per side of one period of the point set) and DOT_LEVELS (its grids, DOT_CELLS^3
+// cells down to one) are defines from stipple/pointset.py, the one place they are set;
+// DOT_FINEST_PIXELS (cells below this on the page get no larger share) from passes/shading.py.
 const float SLAB_RATIO = 0.6;         // slab thickness over the spacing of the points drawn
-const float SLAB_DENSITY = 0.15;     // at a mid tone: dots per pixel times the squared diameter
 const float MAX_SLAB_CELLS = 1.5;     // the walk along the slab covers this many cells
-const float FINEST_CELL_PIXELS = 1.8; // cells below this on the page get no larger share
 const int SEARCH_STEPS = 6;           // cells walked along the ray
-const float MAX_SEARCH_TILT = 2.0;    // the tilt's tangent the walk allows for
 const float MIN_FACING = 0.05;        // the slab along grazing rays is held at 20 times its depth
 
 // One cell of the search: the cell's point becomes this pixel's record if it is the most needed
@@ -51,9 +49,9 @@ const float MIN_FACING = 0.05;        // the slab along grazing rays is held at 
 // are identical, and the compaction keeps one.
 void visit_cell(inout vec3 best, ivec3 cell, bool reached, int level, float cell_size,
                 vec3 object_pos, vec4 plane, float half_slab, vec3 share_field) {
-    int side = int(DOT_CELLS) >> level;
+    int side = DOT_CELLS >> level;
     ivec3 wrapped = cell & (side - 1);
-    int depth = 2 * int(DOT_CELLS) - (2 * int(DOT_CELLS) >> level);
+    int depth = 2 * DOT_CELLS - (2 * DOT_CELLS >> level);
     // 8-bit texel k reads as k / 255; it stands for (k + 0.5) / 256
     vec4 texel = texelFetch(t_points, ivec3(wrapped.xy, wrapped.z + depth), 0)
                * (255.0 / 256.0) + (0.5 / 256.0);
@@ -100,22 +98,21 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
     float density = wanted * clamp(u_dot_capacity / wanted, 1.0, excess);
     float pixel_world = u_pixel_world.x + u_pixel_world.y * view_depth;
     // Which points: those of rank below ``rank_share`` (of all level-0 points, density rho =
-    // 1 / u^3) in a slab ``slab`` thick, where rank_share rho slab w^2 = density. The slab
-    // follows the scale alone (SLAB_RATIO of the spacing of the points a mid tone draws, at
-    // the default framing), so a change of tone only adds or removes points in rank order; and
-    // it follows the scale slowly (as the square root of the pixel's size), so that a change of
-    // scale mostly removes or adds points in rank order too, rather than trading points at the
-    // slab's faces. Both vary smoothly: the same points stay where they were as the object
-    // moves; the level searched below is only where to look for them.
-    float slab = SLAB_RATIO * sqrt(SLAB_RATIO / SLAB_DENSITY) * u_dot_diameter
-               * sqrt(pixel_world * u_reference_world);
+    // 1 / u^3) in a slab ``slab`` thick, where rank_share rho slab w^2 = density. The slab is
+    // SLAB_RATIO of the spacing of those points, u rank_share^(-1/3), so what lands on the page
+    // is the same at every scale and phase of the levels: a slice of the same relative
+    // thickness through a prefix of a progressive blue-noise order, whose prefixes all look
+    // alike. The tone calibration, measured at a few scales, then holds at all. Solving
+    // density = SLAB_RATIO rank_share^(2/3) (w/u)^2 for the share:
+    float cells_per_pixel = u_cell / pixel_world;
+    float rank_share = pow(density * cells_per_pixel * cells_per_pixel / SLAB_RATIO, 1.5);
+    float slab = SLAB_RATIO * u_cell * pow(rank_share, -1.0 / 3.0);
     float cell_cubed = u_cell * u_cell * u_cell;
-    float rank_share = density * cell_cubed / (slab * pixel_world * pixel_world);
     // The densest tones would need cells under a pixel, which put several points in a pixel's
-    // one record: the share is held at what cells of FINEST_CELL_PIXELS give, smoothly (the cap
+    // one record: the share is held at what cells of DOT_FINEST_PIXELS give, smoothly (the cap
     // is the same at every scale), and at all the points there are; a thicker slab makes up
     // the density.
-    float finest = u_cell / (FINEST_CELL_PIXELS * pixel_world);
+    float finest = u_cell / (DOT_FINEST_PIXELS * pixel_world);
     float held = min(rank_share, min(finest * finest * finest, 1.0));
     slab *= rank_share / held;
     rank_share = held;
@@ -148,11 +145,12 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
     // Walk the slab's stretch of the ray through the level's cells (3D DDA), SEARCH_STEPS
     // cells. A point this pixel may claim lies up to a pixel and a half aside of its ray, where
     // a tilted surface, and the slab with it, sits deeper or shallower by that much times the
-    // tilt's tangent: the stretch walked is so much longer (the tangent held at
-    // MAX_SEARCH_TILT; beyond, near outlines, the pixels nearer the point find it).
+    // tilt's tangent: the stretch walked is so much longer, by up to half a cell each way
+    // (the steps cover no more; a point farther off is the claim of a pixel on its other side,
+    // whose ray meets the slab at the point's depth).
     float facing = plane.w;
-    float tilt_tangent = min(sqrt(max(1.0 - facing * facing, 0.0)) / facing, MAX_SEARCH_TILT);
-    float half_walk = half_slab + 1.5 * pixel_world * tilt_tangent;
+    float tilt_tangent = sqrt(max(1.0 - facing * facing, 0.0)) / facing;
+    float half_walk = half_slab + min(1.5 * pixel_world * tilt_tangent, 0.5 * cell_size);
     vec3 start = u_lattice * (object_pos - ray * half_walk) / cell_size;
     vec3 along = (u_lattice * ray) * (2.0 * half_walk / cell_size);
     vec3 magnitude = max(abs(along), vec3(1.0e-6));
