@@ -80,6 +80,30 @@ def surface_table(with_passes: bool = False) -> str | None:
             + provenance(reports) + "\n")
 
 
+def round_passes_table() -> str | None:
+    """Where the time of the round-dot modes goes: each pass timed on its own (ms), beside
+    plain shading's scene pass, for the first surface case."""
+    report = load(SURFACE_CASES[0])
+    if report is None:
+        return None
+    case = report["cases"][0]
+    modes = {name: entry for name, entry in case["modes"].items()
+             if name == "plain" or name.startswith("round") or name.endswith("-preset")}
+    stages = []
+    for entry in modes.values():
+        stages += [stage for stage in entry.get("passes", {}) if stage not in stages]
+    lines = [f"| mode ({case['mesh']}) | frame ms | " + " | ".join(stages) + " |",
+             "|" + " --- |" * (len(stages) + 2)]
+    for name, entry in modes.items():
+        passes = entry.get("passes", {})
+        lines.append(f"| `{name}` | {entry['median_ms']:.1f} | " + " | ".join(
+            f"{passes[stage]['median_ms']:.1f}" if stage in passes else "–" for stage in stages)
+            + " |")
+    return ("\n".join(lines) + "\n\nEach pass timed on its own, `finish()` after it; the scene "
+            "pass of a round-dot mode includes the search of the point set.\n\n"
+            + provenance([report]) + "\n")
+
+
 def volume_table() -> str | None:
     reports = [r for r in (load(c) for c in VOLUME_CASES) if r is not None]
     if not reports:
@@ -143,6 +167,7 @@ def animate_table() -> str | None:
 REGIONS = {
     "bench:animate": (ROOT / "README.md", animate_table),
     "bench:surface": (ROOT / "README.md", lambda: surface_table()),
+    "bench:round-passes": (ROOT / "README.md", round_passes_table),
     "bench:volume": (ROOT / "README.md", volume_table),
     "bench:aa": (DOCS / "antialiasing-and-silhouettes.md", lambda: surface_table(True)),
     "bench:volumes": (DOCS / "volumes.md", volume_table),

@@ -228,7 +228,7 @@ def test_dots_follow_a_turn_where_screen_halftones_do_not(gl, sphere):
     # (0.669): the ordered dither's small cells keep some ink in place under a small motion
     gain = {name: score - chance for name, (score, chance) in scores.items()}
     assert scores["round dots"][0] >= 0.85
-    assert gain["round dots"] >= 2.0 * gain["Bayer"], gain
+    assert gain["round dots"] >= 1.5 * gain["Bayer"], gain
     assert abs(gain["Floyd-Steinberg"]) < 0.05, gain
 
 

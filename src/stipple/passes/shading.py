@@ -128,6 +128,8 @@ def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], scale: Do
     density.use(units.DOT_DENSITY)
     set_uniforms(prog, {"t_dot_density": units.DOT_DENSITY})
     model_view = framing.model_view
+    lattice_to_object = np.eye(4)
+    lattice_to_object[:3, :3] = lattice_rotation().T
     inverse = np.linalg.inv(model_view)
     if framing.projection[3, 2] != 0:
         eye = (*inverse[:3, 3], 1.0)
@@ -136,7 +138,8 @@ def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], scale: Do
         eye = (*(forward / np.linalg.norm(forward)), 0.0)
     set_uniforms(prog, {
         "t_points": units.POINTS, "t_dot_density": units.DOT_DENSITY,
-        "u_object_to_clip": column_major(framing.projection @ model_view),
+        # clip space of points given along the point set's axes: P MV R^T
+        "u_lattice_to_clip": column_major(framing.projection @ model_view @ lattice_to_object),
         "u_screen_size": (float(size[0]), float(size[1])),
         "u_eye": tuple(float(v) for v in eye),
         "u_pixel_world": pixel_world(framing.projection, size[1]),

@@ -18,6 +18,13 @@ void main() {
     ivec2 tile = this_tile();
     ivec2 origin = tile * DOT_TILE;
     ivec2 last = textureSize(t_colour, 0) - 1;
+    // the thinning distance from the tone at the tile's middle: the spacing the tone wants
+    // (read once a tile: per dot it costs a software rasteriser two fetches a pixel read, and
+    // changes no more under motion)
+    ivec2 middle = min(origin + DOT_TILE / 2, last);
+    float wanted = dots_wanted(texelFetch(t_colour, middle, 0).r,
+                               abs(texelFetch(t_normal, middle, 0).z));
+    float thinning = thinning_distance(wanted) / u_dot_diameter;
     uvec4 kept = uvec4(DOT_EMPTY);
     for (int y = -1; y <= DOT_TILE; ++y) {
         for (int x = -1; x <= DOT_TILE; ++x) {
@@ -31,13 +38,6 @@ void main() {
                      && all(lessThan(in_tile, vec2(TILE)));
             if (mine) {
                 float priority = 255.0 - floor(record.g * 255.0 + 0.5);
-                // the thinning distance from the tone at the pixel under the dot's centre,
-                // whichever of its pixels holds the record: a dot is thinned the same
-                // wherever it lies among the tiles
-                ivec2 under = clamp(origin + ivec2(floor(in_tile)), ivec2(0), last);
-                float wanted = dots_wanted(texelFetch(t_colour, under, 0).r,
-                                           abs(texelFetch(t_normal, under, 0).z));
-                float thinning = thinning_distance(wanted) / u_dot_diameter;
                 kept = insert_dot(kept, pack_dot(priority, dots_are_grey(record.r), thinning,
                                                  in_tile));
             }

@@ -2,5 +2,5 @@
 
 const float DOT_THIN_MAX = 2.0;       // the longest thinning distance, in dot diameters
 const float DOT_THIN_SPACING = 0.75;  // the thinning distance times sqrt(dots per pixel wanted)
-const float DOT_EXCESS = 2.0;         // dots proposed per dot wanted, room allowing
+const float DOT_EXCESS = 2.5;         // dots proposed per dot wanted, room allowing
 const float DOT_THIN_GAP = 1.5;       // pixels between two discs that must not touch

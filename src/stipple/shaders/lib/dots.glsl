@@ -25,7 +25,7 @@
 
 uniform sampler3D t_points;         // RGBA8: position in the cell (xyz), rank within the
                                     // level; the levels' grids stacked along z (pointset.py)
-uniform mat4 u_object_to_clip;
+uniform mat4 u_lattice_to_clip;    // the point set's axes (object units) -> clip space
 uniform vec2 u_screen_size;         // pixels of the target the scene pass draws
 uniform vec4 u_eye;                 // object space: the eye (w = 1), or the unit view direction (w = 0)
 uniform vec2 u_pixel_world;         // object units one pixel spans at view depth z: x + y z
@@ -48,22 +48,22 @@ const float MIN_FACING = 0.05;        // the slab along grazing rays is held at 
 // near the cell's face, and a pixel's one record may go to a more needed point; the copies
 // are identical, and the compaction keeps one.
 void visit_cell(inout vec3 best, ivec3 cell, bool reached, int level, float cell_size,
-                vec3 object_pos, vec4 plane, float half_slab, vec3 share_field) {
+                vec3 surface, vec4 plane, vec4 page, vec3 share_field) {
     int side = DOT_CELLS >> level;
     ivec3 wrapped = cell & (side - 1);
     int depth = 2 * DOT_CELLS - (2 * DOT_CELLS >> level);
     // 8-bit texel k reads as k / 255; it stands for (k + 0.5) / 256
     vec4 texel = texelFetch(t_points, ivec3(wrapped.xy, wrapped.z + depth), 0)
                * (255.0 / 256.0) + (0.5 / 256.0);
+    // in the level's cells of the point set's (rotated) axes
     vec3 lattice = vec3(cell) + texel.xyz;
-    vec3 point = (lattice * cell_size) * u_lattice;  // rotated back: R^T v
-    vec4 clip = u_object_to_clip * vec4(point, 1.0);
-    vec2 local = (clip.xy / clip.w * 0.5 + 0.5) * u_screen_size - floor(gl_FragCoord.xy);
+    vec4 clip = u_lattice_to_clip * vec4(lattice * cell_size, 1.0);
+    vec2 local = clip.xy / clip.w * page.xy + page.zw;  // from this pixel's lower left corner
     bool near = all(greaterThan(local, vec2(-0.5))) && all(lessThan(local, vec2(1.5)));
     float share = min(share_field.x + dot(share_field.yz, local - 0.5), 1.0);
     float priority = texel.w / share;
     bool take = reached && near && texel.w < share && priority < best.x
-             && abs(dot(point - object_pos, plane.xyz)) <= half_slab * plane.w;
+             && abs(dot(lattice - surface, plane.xyz)) <= plane.w;
     // the centre, quantised to 1/8 pixel, as the same code from whichever pixel finds it
     vec2 code = floor((local + 0.5) * 8.0);
     best = take ? vec3(priority, code) : best;
@@ -159,10 +159,18 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
     ivec3 cell = ivec3(floor(start));
     vec3 to_edge = mix(start - vec3(cell), vec3(cell) + 1.0 - start, greaterThan(along, vec3(0.0)));
     vec3 t_next = to_edge * t_delta;
+    // What each cell visited needs, once: the surface point and the slab's tangent plane in
+    // the level's cells (the plane's normal and the slab's half depth along it), and the
+    // map from normalised device coordinates to this pixel's own frame.
+    vec3 surface = u_lattice * object_pos / cell_size;
+    vec4 lattice_plane = vec4(u_lattice * plane.xyz, half_slab * facing / cell_size);
+    vec2 half_screen = 0.5 * u_screen_size;
+    vec4 page = vec4(half_screen, half_screen - floor(gl_FragCoord.xy));
     vec3 best = vec3(2.0, 0.0, 0.0);
     float t = 0.0;
     for (int i = 0; i < SEARCH_STEPS; ++i) {
-        visit_cell(best, cell, t <= 1.0, level, cell_size, object_pos, plane, half_slab, share_field);
+        visit_cell(best, cell, t <= 1.0, level, cell_size, surface, lattice_plane, page,
+                   share_field);
         bool by_x = t_next.x <= t_next.y && t_next.x <= t_next.z;
         bool by_y = !by_x && t_next.y <= t_next.z;
         vec3 axis = vec3(by_x, by_y, !by_x && !by_y);
