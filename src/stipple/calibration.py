@@ -28,10 +28,10 @@ from .pointset import cache_folder
 COVER_STEPS = 65            # ink 0..1
 # |n . v| of the table's rows, 0 to 1; the first is measured at 0.12 (edge-on draws nothing)
 TILTS = np.array([0.12, 0.25, 0.5, 0.75, 1.0])
-LAMBDAS = np.geomspace(0.01, 6.0, 24)
+LAMBDAS = np.geomspace(0.01, 6.0, 32)
 SIZES = (2.0, 3.0, 4.0, 6.0, 9.0, 14.0)  # dot diameters measured; larger ones use the last
 ZOOMS = (1.0, 2 ** 0.25, 2 ** 0.5, 2 ** 0.75)  # an octave of scale: every level phase
-VERSION = 5  # bumped with any change to the dot passes that changes the ink they draw
+VERSION = 6  # bumped with any change to the dot passes that changes the ink they draw
 
 
 def poisson_table() -> np.ndarray:

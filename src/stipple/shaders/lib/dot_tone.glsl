@@ -57,11 +57,21 @@ float dots_wanted(float shade, float tilt) {
 
 // How far the thinning (dots/thin.glsl) spaces dots apart, in pixels: DOT_THIN_SPACING over the
 // square root of the dots wanted per pixel, up to DOT_THIN_MAX diameters, and tapering to none
-// over dense tones (lambda 0.8 to 1.5), where discs overlap anyway and thinning would only make
-// the ink depend on how the proposals happen to fall.
+// over dense tones (lambda DOT_DENSE_FROM to DOT_DENSE_TO dots per disc area), where discs
+// overlap anyway and thinning would only make the ink depend on how the proposals happen to
+// fall. The taper is wide: the ink rises steeply as the thinning lets go, and a gentle slope
+// is what the calibration's table can follow.
 float dot_sparseness(float wanted) {
     float lambda = wanted * 0.7853982 * u_dot_diameter * u_dot_diameter;
-    return clamp((1.5 - lambda) / 0.7, 0.0, 1.0);
+    return clamp((DOT_DENSE_TO - lambda) / (DOT_DENSE_TO - DOT_DENSE_FROM), 0.0, 1.0);
+}
+
+// Dots proposed per dot wanted: DOT_EXCESS at light tones; over dense tones the extra stays a
+// constant number of dots (what DOT_DENSE_FROM asks), so the proposals still grow with the
+// tone where the thinning lets go.
+float dot_excess(float wanted) {
+    float lambda = wanted * 0.7853982 * u_dot_diameter * u_dot_diameter;
+    return 1.0 + (DOT_EXCESS - 1.0) * min(1.0, DOT_DENSE_FROM / max(lambda, 1.0e-6));
 }
 
 float thinning_distance(float wanted) {

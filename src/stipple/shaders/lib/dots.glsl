@@ -86,14 +86,13 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
     // the tilt to the optical axis stands in for the tilt to this pixel's ray (within a few
     // per cent at the field of view of a drawing), a normalisation cheaper
     float wanted = dots_wanted(shade, abs(normal.z));
-    // Propose more than wanted for the thinning to pick from (dots/thin.glsl), room allowing;
-    // fewer where the spacing wanted is beyond the thinning's reach, which could not thin them,
-    // and none more at dense tones, which are not thinned.
+    // Propose more dots than wanted for the thinning to pick from (dots/thin.glsl), as far as
+    // the tiles have room: never fewer as the tone darkens (more proposals, a shorter thinning
+    // distance), so the ink rises with the dots wanted and the calibration can invert it.
 #if defined DOTS_UNTHINNED
     float excess = 1.0;  // white noise: the points as they fall
 #else
-    float reach = thinning_distance(wanted) * sqrt(wanted) / DOT_THIN_SPACING;
-    float excess = 1.0 + (DOT_EXCESS - 1.0) * reach * reach;
+    float excess = dot_excess(wanted);
 #endif
     float density = wanted * clamp(u_dot_capacity / wanted, 1.0, excess);
     float pixel_world = u_pixel_world.x + u_pixel_world.y * view_depth;
