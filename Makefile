@@ -1,10 +1,12 @@
 # Two entry points: `make demo` and `make test`. Both set up everything on a fresh Debian
 # machine first: the system libraries for headless OpenGL, a virtual environment, the package.
+# `make quality` renders, measures and writes docs/quality.md (with the `docs` extra).
 
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+DOCS_STAMP := $(VENV)/.docs-installed
 DEB_PACKAGES := libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri
 # The tests also validate every shader as GLSL ES 3.00 (WebGL2) with glslangValidator, and
 # drive the viewer in Debian's headless Chromium (WebGL2 on llvmpipe).
@@ -14,7 +16,7 @@ NODE_DEB_PACKAGES := nodejs npm
 WEB := web
 NODE_STAMP := $(WEB)/node_modules/.installed
 
-.PHONY: demo test bench bench-viewer system test-tools venv viewer node clean
+.PHONY: demo test bench bench-viewer quality system test-tools venv viewer node clean
 
 demo: $(STAMP) viewer
 	$(BIN)/stipple demo -o out
@@ -28,6 +30,16 @@ bench: $(STAMP)
 # Frame times of the viewer in headless Chromium (docs/viewer-bench.json, the README's table).
 bench-viewer: $(STAMP) test-tools viewer
 	$(BIN)/python benchmarks/viewer_frames.py -o docs/viewer-bench.json
+
+# The dot-quality report (docs/quality.md, docs/quality.json, docs/images/quality/): renders
+# and measures every dot mode beside Bayer and Floyd-Steinberg halftones; matplotlib draws the
+# plots, so it needs the `docs` extra.
+quality: $(DOCS_STAMP)
+	$(BIN)/python docs/make_quality_report.py
+
+$(DOCS_STAMP): $(STAMP)
+	$(BIN)/python -m pip install -q -c constraints.txt -e '.[test,docs]'
+	touch $(DOCS_STAMP)
 
 # Debian packages, installed only when missing (needs root or sudo): Mesa's EGL and llvmpipe,
 # and venv support where Debian's own Python lacks it.
