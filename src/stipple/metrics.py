@@ -1,5 +1,9 @@
-"""Measures of drawings in motion: coherence (do the dots stay on the surface?) and flicker (how
-much does the picture, seen from a distance, change from frame to frame?).
+"""Measures of a stipple drawing: tone, dot shape, spacing and spectrum; and in motion,
+coherence and flicker. The tests assert them and docs/quality.md tabulates them, so every figure
+in the docs comes from one implementation.
+
+Pictures are arrays of paper brightness (0 ink, 1 paper; uint8 0..255 is accepted too), the
+region measured a boolean mask.
 
 ``coherence`` reprojects every ink pixel of one frame into the next with the renderer's own depth
 buffer and matrices: the pixel's depth gives its point on the object, the next frame's camera
@@ -15,6 +19,7 @@ picture as seen from a distance), with no motion compensation: what the eye sees
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from types import SimpleNamespace
 from typing import Any, Sequence
 
@@ -23,6 +28,139 @@ import numpy as np
 INK_BELOW = 128           # grey levels below this are ink
 VISIBLE_TOLERANCE = 0.01  # relative difference of view distance within which a point is seen
 
+
+# -- dot quality ------------------------------------------------------------------------
+
+def brightness(picture) -> np.ndarray:
+    """A picture as float paper brightness 0..1 (uint8 pictures are divided by 255)."""
+    a = np.asarray(picture)
+    if a.ndim == 3:
+        a = a[..., 0]
+    return a.astype(np.float64) / 255.0 if a.dtype == np.uint8 else a.astype(np.float64)
+
+
+def ink(picture, threshold: float = 0.5) -> np.ndarray:
+    """Where the picture is ink: brightness below ``threshold``."""
+    return brightness(picture) < threshold
+
+
+def ink_fraction(picture, mask=None) -> float:
+    """The mean ink (1 - brightness) over ``mask`` (everything when None)."""
+    b = brightness(picture)
+    region = np.ones(b.shape, bool) if mask is None else np.asarray(mask, bool)
+    return float(1.0 - b[region].mean())
+
+
+def lowpass_tone_error(picture, target, mask, sigma: float = 1.5) -> float:
+    """Mean absolute difference over ``mask`` between the picture and ``target`` (a picture or a
+    constant brightness) after a Gaussian blur of ``sigma`` pixels: how well the dots give the
+    tone when seen from a distance."""
+    from scipy import ndimage
+
+    b = ndimage.gaussian_filter(brightness(picture), sigma)
+    t = target if np.isscalar(target) else ndimage.gaussian_filter(brightness(target), sigma)
+    return float(np.abs(b - t)[np.asarray(mask, bool)].mean())
+
+
+@dataclass(frozen=True)
+class Dots:
+    """Connected ink components (8-connected) lying wholly inside the mask."""
+
+    areas: np.ndarray       # pixels
+    centres: np.ndarray     # (n, 2) x, y of the centroid
+    roundness: np.ndarray   # largest distance from the centroid over the equal-area radius
+    ink_pixels: int         # all ink pixels inside the mask
+
+    def single(self, dot_area: float, tolerance: float = 1.5) -> np.ndarray:
+        """Which components are single dots: no larger than ``tolerance`` disc areas."""
+        return self.areas <= tolerance * dot_area
+
+    def single_ink_fraction(self, dot_area: float) -> float:
+        """The share of the ink that lies in single dots."""
+        if self.ink_pixels == 0:
+            return 0.0
+        return float(self.areas[self.single(dot_area)].sum() / self.ink_pixels)
+
+
+def dot_components(picture, mask) -> Dots:
+    """The dots of a picture: components of ink that do not touch the mask's edge.
+
+    Roundness is (the largest distance from the centroid to a pixel centre of the component,
+    plus half a pixel) over sqrt(area / pi): about 1.05 to 1.1 for a rasterised disc, more for
+    squares, bars and merged dots.
+    """
+    from scipy import ndimage
+
+    inked = ink(picture)
+    region = np.asarray(mask, bool)
+    labels, count = ndimage.label(inked, structure=np.ones((3, 3)))
+    if count == 0:
+        return Dots(np.zeros(0), np.zeros((0, 2)), np.zeros(0), 0)
+    outside = np.unique(labels[inked & ~region])
+    index = np.arange(1, count + 1)
+    areas = ndimage.sum_labels(np.ones_like(labels), labels, index)
+    cy, cx = np.asarray(ndimage.center_of_mass(inked, labels, index)).T
+    ys, xs = np.nonzero(labels)
+    which = labels[ys, xs] - 1
+    distance = np.hypot(xs - cx[which], ys - cy[which])
+    largest = np.zeros(count)
+    np.maximum.at(largest, which, distance)
+    keep = ~np.isin(index, outside)
+    roundness = (largest + 0.5) / np.sqrt(areas / np.pi)
+    return Dots(areas[keep], np.stack([cx, cy], 1)[keep], roundness[keep],
+                int((inked & region).sum()))
+
+
+def nearest_neighbour_cv(centres: np.ndarray) -> float:
+    """The coefficient of variation of the distances from each point to its nearest neighbour:
+    about 0.52 for random points, under 0.25 for good blue noise, 0 for a lattice."""
+    from scipy.spatial import cKDTree
+
+    centres = np.asarray(centres, dtype=np.float64)
+    if len(centres) < 3:
+        return float("nan")
+    distance, _ = cKDTree(centres).query(centres, k=2)
+    nearest = distance[:, 1]
+    return float(nearest.std() / nearest.mean())
+
+
+def radial_power_spectrum(picture, mask, bins: int = 32) -> tuple[np.ndarray, np.ndarray]:
+    """(frequencies in cycles per pixel, power) of the ink pattern in the largest square inside
+    ``mask``'s bounding box that the mask fills, mean removed, normalised so white noise of the
+    same ink fraction has power 1 at every frequency."""
+    b = brightness(picture)
+    region = np.asarray(mask, bool)
+    ys, xs = np.nonzero(region)
+    side = min(ys.max() - ys.min(), xs.max() - xs.min())
+    y0, x0 = (ys.min() + ys.max() - side) // 2, (xs.min() + xs.max() - side) // 2
+    patch = 1.0 - b[y0:y0 + side, x0:x0 + side]
+    patch_mask = region[y0:y0 + side, x0:x0 + side]
+    values = patch[patch_mask]
+    p = values.mean()
+    centred = np.where(patch_mask, patch - p, 0.0) * np.hanning(side)[:, None] * np.hanning(side)
+    power = np.abs(np.fft.fftshift(np.fft.fft2(centred))) ** 2
+    window_energy = (np.hanning(side)[:, None] * np.hanning(side))[patch_mask] ** 2
+    white = max(p * (1 - p), 1e-12) * window_energy.sum()
+    fy, fx = np.meshgrid(np.fft.fftshift(np.fft.fftfreq(side)),
+                         np.fft.fftshift(np.fft.fftfreq(side)), indexing="ij")
+    radius = np.hypot(fx, fy)
+    edges = np.linspace(0.0, 0.5, bins + 1)
+    which = np.digitize(radius.ravel(), edges) - 1
+    valid = (which >= 0) & (which < bins)
+    sums = np.bincount(which[valid], weights=power.ravel()[valid], minlength=bins)
+    counts = np.bincount(which[valid], minlength=bins)
+    return 0.5 * (edges[:-1] + edges[1:]), sums / np.maximum(counts, 1) / white
+
+
+def low_frequency_power(picture, mask, below: float) -> float:
+    """The mean radial power at frequencies under ``below`` cycles per pixel, relative to white
+    noise (1): blue noise puts little power there."""
+    frequency, power = radial_power_spectrum(picture, mask)
+    chosen = (frequency > 0.0) & (frequency < below)
+    return float(power[chosen].mean())
+
+
+# -- in motion ---------------------------------------------------------------------------
 
 def _matrices(framing: Any) -> tuple[np.ndarray, np.ndarray]:
     return (np.asarray(framing.model_view, dtype=np.float64).reshape(4, 4),
@@ -132,17 +270,45 @@ def chance_coherence(frame_a: np.ndarray, frame_b: np.ndarray, depth_a: np.ndarr
     return float(density[row, column].mean())
 
 
-def flicker(frames: Sequence[np.ndarray], sigma: float = 1.5) -> float:
+def flicker(frames: Sequence[np.ndarray], sigma: float = 1.5, *,
+            depths: Sequence[np.ndarray] | None = None,
+            framings: Sequence[Any] | None = None, margin: int = 4) -> float:
     """The mean per-pixel change (0..1 of full scale) of the frames blurred by a Gaussian of
-    ``sigma`` pixels, between consecutive frames; 0 for fewer than two frames."""
+    ``sigma`` pixels, between consecutive frames; 0 for fewer than two frames.
+
+    With ``depths`` and ``framings`` (each frame's window depth and matrices, as ``coherence``
+    takes them) the change follows the object: each pixel of the object in frame A, ``margin``
+    pixels or more inside its outline, is compared with the blurred frame B where that point of
+    the surface lands. Dots that move with the object then count nothing and only dots that
+    appear, vanish or change count; without them, a pattern that merely moves across the
+    pixels counts as flicker too.
+    """
     from scipy import ndimage
 
-    previous, changes = None, []
-    for frame in frames:
-        blurred = ndimage.gaussian_filter(_grey(frame).astype(np.float64) / 255.0, sigma)
-        if previous is not None:
-            changes.append(float(np.abs(blurred - previous).mean()))
-        previous = blurred
+    blurred = [ndimage.gaussian_filter(_grey(frame).astype(np.float64) / 255.0, sigma)
+               for frame in frames]
+    if len(blurred) < 2:
+        return 0.0
+    if depths is None or framings is None:
+        return float(np.mean([np.abs(b - a).mean() for a, b in zip(blurred, blurred[1:])]))
+    changes = []
+    for index in range(len(blurred) - 1):
+        depth_a, depth_b = np.asarray(depths[index]), np.asarray(depths[index + 1])
+        inside = ndimage.binary_erosion(depth_a < 1.0, iterations=margin)
+        ys, xs, x_b, y_b, _distance = reproject(depth_a, framings[index],
+                                                framings[index + 1], mask=inside)
+        height, width = depth_b.shape
+        inside_b = ndimage.binary_erosion(depth_b < 1.0, iterations=margin)
+        column = np.floor(x_b).astype(np.int64)
+        row = np.floor(y_b).astype(np.int64)
+        kept = (column >= 0) & (column < width) & (row >= 0) & (row < height)
+        kept[kept] = inside_b[row[kept], column[kept]]
+        if not kept.any():
+            continue
+        # B's blurred picture at the landing point, bilinear (pixel centres at +0.5)
+        landed = ndimage.map_coordinates(blurred[index + 1],
+                                         [y_b[kept] - 0.5, x_b[kept] - 0.5], order=1)
+        changes.append(float(np.abs(landed - blurred[index][ys[kept], xs[kept]]).mean()))
     return float(np.mean(changes)) if changes else 0.0
 
 

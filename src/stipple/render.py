@@ -25,10 +25,12 @@ from .gpu.programs import column_major, set_uniforms
 from .image import StippleImage
 from .io.mesh import MeshData, load_mesh
 from .options import length_to_pixels
+from .passes.dots import tile_capacity
 from .passes.gbuffer import GBuffer
+from .passes.shading import DotScale, bind_dots, round_dots, screen_texel_uniforms
 from .passes.surface_pass import SurfacePass
 from .progress import Progress, progress_for
-from .style import Style, aa_mode, load_style, style_fields
+from .style import DOT_PIXELS_RANGE, Style, aa_mode, load_style, style_fields
 
 
 def resolve(style: Style | str | None = None, camera: Camera | None = None,
@@ -106,19 +108,62 @@ def check_dpi(dpi: float | None) -> None:
         raise UsageError(f"--dpi must be positive, got {dpi}")
 
 
+def dot_pixels_for(style: Style, dpi: float | None) -> float:
+    """``--dot-size`` in output pixels, refused outside 1 to 64 pixels."""
+    pixels = length_to_pixels(style.dot_size, dpi, "--dot-size")
+    lo, hi = DOT_PIXELS_RANGE
+    if not lo <= pixels <= hi:
+        raise UsageError(f"--dot-size must be {lo:g} to {hi:g} pixels, got {pixels:g} pixels")
+    return pixels
+
+
+def check_round_dot_modes(style: Style) -> None:
+    """Round dots are discs on the page: the modes that anti-alias the texel test inside it do
+    not apply to them."""
+    aa, _count = aa_mode(style.aa)
+    if aa in ("msaa", "tangent"):
+        raise UsageError(f"--aa {style.aa} cannot anti-alias round dots: use --aa analytic "
+                         "(smooth disc edges) or ssaa:K, or --dots texel")
+    if style.noise_scale is not None:
+        raise UsageError("--noise-scale sets texel dots: give --dot-size for round dots, or "
+                         "--dots texel")
+
+
+ZOOM_IN_ROOM = 2.0  # the default framing's finest cells still suit views this much closer
+
+
+def dot_cell(framing, radius: float, height: int, dot_pixels: float) -> float:
+    """The object units of the point set's finest cells (level 0, shaders/lib/dots.glsl) for
+    the default ``framing`` and dots ``dot_pixels`` wide: the power of two (over the set's
+    CELLS) at or below the finest spacing the search draws (FINEST_CELL_PIXELS, or
+    DENSEST_SPACING of a diameter for large dots) at the nearest depth the object reaches
+    there, over ZOOM_IN_ROOM. No finer: finer cells would only shrink the period of the set,
+    which light tones, drawn from its coarse levels, would show as a repeating pattern.
+    Farther parts, lighter tones and views from farther away use the coarser levels; closer
+    views than ZOOM_IN_ROOM thicken the slab."""
+    from .passes.shading import DENSEST_SPACING, FINEST_CELL_PIXELS, pixel_world
+    from .pointset import CELLS
+
+    base, per_depth = pixel_world(framing.projection, height)
+    nearest = max(-framing.model_view[2, 3] - radius, framing.near)
+    spacing = max(FINEST_CELL_PIXELS, DENSEST_SPACING * dot_pixels)
+    world = (base + per_depth * nearest) * spacing / ZOOM_IN_ROOM
+    return float(2.0 ** np.floor(np.log2(world * CELLS)) / CELLS)
+
+
 def noise_scale_for(style: Style, pixels_per_unit: float, dpi: float | None) -> float:
     """Texture periods per object unit, so one texel spans ``dot_size`` pixels at the default
     framing, or ``noise_scale`` texels span the object."""
     if style.noise_scale is not None:
         texels_per_unit = style.noise_scale
     else:
-        dot_pixels = length_to_pixels(style.dot_size, dpi, "--dot-size")
-        texels_per_unit = pixels_per_unit / dot_pixels
+        texels_per_unit = pixels_per_unit / dot_pixels_for(style, dpi)
     return texels_per_unit / style.noise_res
 
 
 class PostPasses(NamedTuple):
     msaa: Any       # MultisampleResolve or None
+    dots: Any       # DotPasses or None
     silhouette: Any  # SilhouettePass or None
     ssaa: Any       # SupersampleResolve or None
 
@@ -156,8 +201,40 @@ class Renderer(abc.ABC):
             check_multisampling(samples)
         self.line_pixels = (length_to_pixels(style.line_width, dpi, "--line-width")
                             if style.silhouettes else 0.0)
+        self.round_dots = round_dots(style)
+        self.dot_pixels = 0.0  # round dots: the diameter in G-buffer pixels
+        self.dot_cell = 0.0    # round dots: the object units of the finest cells
+        if self.round_dots:
+            check_round_dot_modes(style)
+            self.dot_pixels = self._round_dot_pixels(camera)
+            # The cell scale is that of the default framing, whatever the view: the same dots
+            # for the same object in every picture, and as set_camera moves the view the same
+            # points stay (screen scaling) or every dot stays (object scaling).
+            reference = frame(camera.replace(zoom=1.0), self.centre, self.radius)
+            self.dot_cell = dot_cell(reference, self.radius, self.render_size[1],
+                                     dot_pixels_for(style, self.dpi) * self.scale)
+        # texel dots of one size on the page (--dots texel --dot-scaling screen)
+        self.screen_texels = (style.dots == "texel" and style.dot_scaling == "screen"
+                              and style.noise_scale is None and style.tone != "plain")
+        self.texel_pixels = 0.0
+        if self.screen_texels:
+            if self.aa_kind in ("tangent", "analytic"):
+                raise UsageError(f"--aa {style.aa} filters texel dots at one scale: give "
+                                 "--dot-scaling object with it, or use --dots round")
+            self.texel_pixels = dot_pixels_for(style, dpi) * self.scale
         self.gbuffer = GBuffer(self.ctx, self.render_size, samples=samples)
         self.released = False
+
+    def _round_dot_pixels(self, camera: Camera) -> float:
+        """The round dots' diameter in G-buffer pixels: ``--dot-size``, or with
+        ``--dot-scaling object`` the size it has at the default framing, times the zoom."""
+        output_pixels = dot_pixels_for(self.style, self.dpi)
+        if self.style.dot_scaling == "object":
+            output_pixels *= camera.zoom
+            if not output_pixels * self.scale >= 1.0:
+                raise UsageError(f"--dot-scaling object at --zoom {camera.zoom:g} makes the dots "
+                                 "smaller than a pixel")
+        return output_pixels * self.scale
 
     def set_camera(self, camera: Camera) -> None:
         """Frame the scene for ``camera`` from the next draw on. The picture size is that of
@@ -168,6 +245,12 @@ class Renderer(abc.ABC):
             raise UsageError(f"a renderer draws at {self.camera.size[0]}x"
                              f"{self.camera.size[1]}: make a new one for "
                              f"{camera.size[0]}x{camera.size[1]}")
+        if self.round_dots and self.style.dot_scaling == "object":
+            dot_pixels = self._round_dot_pixels(camera)
+            if dot_pixels != self.dot_pixels:  # dots of another size: other tiles, other tables
+                self.dot_pixels = dot_pixels
+                self._release_post()
+                self.__dict__.pop("dot_table", None)
         self.camera = camera
         self.framing = frame(camera, self.centre, self.radius)
         self.noise_scale = noise_scale_for(self.style, self.framing.pixels_per_unit, self.dpi)
@@ -192,12 +275,20 @@ class Renderer(abc.ABC):
         from .passes.resolve_pass import MultisampleResolve, SupersampleResolve
         from .passes.silhouette_pass import SilhouettePass
 
+        from .passes.dots import DotPasses
+
         style = self.style
         samples = self.gbuffer.samples
-        msaa = silhouette = ssaa = None
+        msaa = dots = silhouette = ssaa = None
         if samples:
             msaa = MultisampleResolve(self.ctx, samples, self.render_size, style.transparent,
                                       style.silhouettes)
+        if self.round_dots:
+            dots = DotPasses(self.ctx, self.render_size, self.dot_pixels,
+                             self.dot_density_texture(),
+                             analytic=aa_mode(style.aa)[0] == "analytic",
+                             three_tone=style.tone == "three-tone",
+                             thinned=style.noise == "blue")
         if style.silhouettes:
             # scene passes that put the view depth in the normal's alpha save a fetch per tap
             from_texture = not getattr(self.scene_pass(), "writes_view_depth", False)
@@ -206,7 +297,20 @@ class Renderer(abc.ABC):
                                         depth_from_texture=from_texture)
         if self.scale > 1:
             ssaa = SupersampleResolve(self.ctx, self.scale, self.camera.size, style.transparent)
-        return PostPasses(msaa, silhouette, ssaa)
+        return PostPasses(msaa, dots, silhouette, ssaa)
+
+    @cached_property
+    def dot_table(self):
+        """Round dots: the tone calibration of the point set in use for this dot size
+        (stipple/calibration.py); assign another table before drawing to measure one."""
+        from .calibration import density_table
+
+        return density_table(self.style.noise, self.style.seed, self.dot_pixels)
+
+    def dot_density_texture(self):
+        from .calibration import density_texture
+
+        return density_texture(self.ctx, self.dot_table)
 
     @abc.abstractmethod
     def scene_pass(self):
@@ -243,15 +347,28 @@ class Renderer(abc.ABC):
     @cached_property
     def _stages(self) -> list[tuple[str, Callable[[], None], float]]:
         # made on the first draw of a view; set_camera drops it
-        msaa, silhouette, ssaa = self.post
+        msaa, dots, silhouette, ssaa = self.post
         stages = [("scene", self._scene, _megapixels(None, self.render_size))]
         # Post passes are scissored to the object's box on screen: bare paper needs no work.
         if msaa is not None:
             box = self.screen_box(margin=1)
             stages.append(("msaa_resolve", lambda box=box: msaa.render(self.gbuffer, box),
                            _megapixels(box, self.render_size)))
+        if dots is not None:
+            box = self.screen_box(margin=1)
+            tiles = dots.tile_box(box)
+            tile_megapixels = tiles[2] * tiles[3] * dots.tile ** 2 / 1e6
+            stages += [
+                ("dots_compact", lambda box=box: dots.render_compact(self.gbuffer, box),
+                 tile_megapixels),
+                ("dots_thin", lambda box=box: dots.render_thin(box), tile_megapixels),
+                ("dots_fill", lambda box=box: dots.render_fill(self.gbuffer, box),
+                 _megapixels(box, self.render_size)),
+            ]
         if silhouette is not None:
             gbuffer = msaa.target if msaa is not None else self.gbuffer
+            if dots is not None:
+                gbuffer = dots.finished(self.gbuffer)
             box = self.screen_box(margin=sum(silhouette.reach) + 1)
             stages.append(("silhouettes",
                            lambda box=box: silhouette.render(gbuffer, self.framing, box),
@@ -259,8 +376,9 @@ class Renderer(abc.ABC):
         if ssaa is not None:
             line_margin = sum(silhouette.reach) if silhouette is not None else 0
             box = self.screen_box(margin=line_margin + self.scale, scale=self.scale)
+            colour = dots.picture if dots is not None else self.gbuffer.colour
             stages.append(("ssaa_resolve",
-                           lambda box=box: ssaa.render(self.gbuffer.colour, box),
+                           lambda box=box: ssaa.render(colour, box),
                            _megapixels(box, self.camera.size)))
         return stages
 
@@ -271,6 +389,13 @@ class Renderer(abc.ABC):
             # tangent-plane anti-aliasing builds its disc in object space (lib/stipple.glsl)
             view_to_object = self.framing.model_view[:3, :3].T
             set_uniforms(program, {"u_view_to_object": column_major(view_to_object)})
+            if self.screen_texels:
+                set_uniforms(program, screen_texel_uniforms(
+                    self.framing, self.render_size, self.texel_pixels))
+            if self.round_dots:
+                scale = DotScale(self.dot_pixels, self.dot_cell)
+                bind_dots(self.ctx, program, self.style, self.framing, self.render_size, scale,
+                          tile_capacity(self.post.dots.tile), self.dot_density_texture())
         with per_sample_shading(self.ctx, self.aa_kind == "msaa"):
             scene.render(self.gbuffer, self.framing, self.noise_scale, self.light)
 
@@ -285,9 +410,11 @@ class Renderer(abc.ABC):
 
     def output_texture(self):
         """The RGBA8 texture holding the finished picture (paper brightness, coverage)."""
-        msaa, _silhouette, ssaa = self.post
+        msaa, dots, _silhouette, ssaa = self.post
         if ssaa is not None:
             return ssaa.output
+        if dots is not None:
+            return dots.picture
         if msaa is not None:
             return msaa.target.colour
         return self.gbuffer.colour
@@ -326,10 +453,15 @@ class Renderer(abc.ABC):
         self.released = True
         self._release()
 
-    def _release(self) -> None:
-        for post in self.__dict__.get("post", ()):  # only if they were made
+    def _release_post(self) -> None:
+        """Release the post passes, if they were made; the next draw makes them anew."""
+        for post in self.__dict__.pop("post", ()):
             if post is not None:
                 post.release()
+        self.__dict__.pop("_stages", None)
+
+    def _release(self) -> None:
+        self._release_post()
         self.gbuffer.release()
 
 

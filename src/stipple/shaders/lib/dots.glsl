@@ -1,0 +1,184 @@
+// Round dots (--dots round), the scene-pass half: which dot centre, if any, this pixel holds.
+//
+// Dot centres are points of a periodic object-space set (stipple/pointset.py: one point per
+// cell of a 32^3 grid, ranked), so dots stay fixed to the object. A point becomes a dot where
+//   - it lies in a slab around the surface, measured along the view ray: the projected density
+//     of such points is then the same at any tilt of the surface, and the slab is thinner than
+//     the spacing of the points drawn, so two dots are never close on the page though far apart
+//     in depth;
+//   - its rank is below the share of points the local tone needs.
+// A point is decided by the pixels around its own projection, with their surface, shade and
+// tilt, so a dot is drawn whole or not at all (deciding per pixel of a disc splits discs on
+// curved surfaces). The passes in passes/dots.py turn the records into discs of one size.
+//
+// Constant dot size at any distance: the set is nested (level l holds the points of rank below
+// 1/8^l, one per cell of 2^l fine cells), and each pixel searches the coarsest level that
+// still holds every point its tone needs. The points drawn depend only on the rank threshold,
+// which varies smoothly with the screen footprint and the tone: as the object grows or
+// shrinks on the page, dots are added or removed in rank order, never shrunk, grown or swapped.
+//
+// Written for a software rasteriser as much as for a GPU: every pixel runs the same fixed
+// sequence (SEARCH_STEPS steps along the slab), with no loops whose length differs from pixel to pixel.
+
+#include "lib/dot_tone.glsl"
+#include "lib/view_to_object.glsl"
+
+uniform sampler3D t_points;         // RGBA8: position in the cell (xyz), rank within the
+                                    // level; the levels' grids stacked along z (pointset.py)
+uniform mat4 u_lattice_to_clip;    // the point set's axes (object units) -> clip space
+uniform vec2 u_screen_size;         // pixels of the target the scene pass draws
+uniform vec4 u_eye;                 // object space: the eye (w = 1), or the unit view direction (w = 0)
+uniform vec2 u_pixel_world;         // object units one pixel spans at view depth z: x + y z
+uniform mat3 u_lattice;             // object axes -> point-set axes (a generic rotation)
+uniform float u_cell;               // object units of a level-0 cell
+uniform float u_dot_capacity;       // dots per pixel the tiles of passes/dots.py hold with room
+
+// DOT_CELLS (cells per side of one period of the point set) and DOT_LEVELS (its grids, DOT_CELLS^3
+// cells down to one) are defines from stipple/pointset.py, the one place they are set;
+// DOT_FINEST_PIXELS (cells below this on the page get no larger share) from passes/shading.py.
+const float SLAB_RATIO = 0.6;         // slab thickness over the spacing of the points drawn
+const float MAX_SLAB_CELLS = 1.5;     // the walk along the slab covers this many cells
+const int SEARCH_STEPS = 6;           // cells walked along the ray
+const float MIN_FACING = 0.05;        // the slab along grazing rays is held at 20 times its depth
+
+// One cell of the search: the cell's point becomes this pixel's record if it is the most needed
+// point so far that projects within a pixel of this pixel's centre, lies in the slab, and ranks
+// within the level below ``share`` (the share of the level's points drawn). Each point is so
+// found by the two to four pixels around it: a pixel's own ray may miss the cell of a point
+// near the cell's face, and a pixel's one record may go to a more needed point; the copies
+// are identical, and the compaction keeps one.
+void visit_cell(inout vec3 best, ivec3 cell, bool reached, int level, float cell_size,
+                vec3 surface, vec4 plane, vec4 page, vec3 share_field) {
+    int side = DOT_CELLS >> level;
+    ivec3 wrapped = cell & (side - 1);
+    int depth = 2 * DOT_CELLS - (2 * DOT_CELLS >> level);
+    // 8-bit texel k reads as k / 255; it stands for (k + 0.5) / 256
+    vec4 texel = texelFetch(t_points, ivec3(wrapped.xy, wrapped.z + depth), 0)
+               * (255.0 / 256.0) + (0.5 / 256.0);
+    // in the level's cells of the point set's (rotated) axes
+    vec3 lattice = vec3(cell) + texel.xyz;
+    vec4 clip = u_lattice_to_clip * vec4(lattice * cell_size, 1.0);
+    vec2 local = clip.xy / clip.w * page.xy + page.zw;  // from this pixel's lower left corner
+    bool near = all(greaterThan(local, vec2(-0.5))) && all(lessThan(local, vec2(1.5)));
+    float share = min(share_field.x + dot(share_field.yz, local - 0.5), 1.0);
+    float priority = texel.w / share;
+    bool take = reached && near && texel.w < share && priority < best.x
+             && abs(dot(lattice - surface, plane.xyz)) <= plane.w;
+    // the centre, quantised to 1/8 pixel, as the same code from whichever pixel finds it
+    vec2 code = floor((local + 0.5) * 8.0);
+    best = take ? vec3(priority, code) : best;
+}
+
+// The dot record of this pixel: (priority code 1..255, or 0 for none; offset code), for the
+// colour target's green and blue (lib/gbuffer.glsl). The priority code is 255 - 254 q, q the
+// rank over the threshold; the offset code holds the centre in 1/8 pixel from -0.5 to 1.5 of
+// this pixel along x (high four bits) and y.
+vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
+    bool stippled = shade < EMPTY_SHADE && shade >= SOLID_SHADE;
+    vec3 ray = u_eye.w > 0.5 ? normalize(object_pos - u_eye.xyz) : u_eye.xyz;
+    // The slab is measured along the ray from the surface's tangent plane, not from this
+    // pixel's surface point: each point is so judged the same by every pixel that finds it
+    // (the plane through any of them is the same plane, to the curvature over a pixel), and
+    // a point near the slab's face does not come and go as the pixels move over the surface.
+    // (distance along the ray = distance to the plane / |cos| of the ray to the normal.)
+    vec3 object_normal = normalize(u_view_to_object * normal);
+    vec4 plane = vec4(object_normal, max(abs(dot(ray, object_normal)), MIN_FACING));
+    // the tilt to the optical axis stands in for the tilt to this pixel's ray (within a few
+    // per cent at the field of view of a drawing), a normalisation cheaper
+    float wanted = dots_wanted(shade, abs(normal.z));
+    // Propose more dots than wanted for the thinning to pick from (dots/thin.glsl), as far as
+    // the tiles have room: never fewer as the tone darkens (more proposals, a shorter thinning
+    // distance), so the ink rises with the dots wanted and the calibration can invert it.
+#if defined DOTS_UNTHINNED
+    float excess = 1.0;  // white noise: the points as they fall
+#else
+    float excess = dot_excess(wanted);
+#endif
+    float density = wanted * clamp(u_dot_capacity / wanted, 1.0, excess);
+    float pixel_world = u_pixel_world.x + u_pixel_world.y * view_depth;
+    // Which points: those of rank below ``rank_share`` (of all level-0 points, density rho =
+    // 1 / u^3) in a slab ``slab`` thick, where rank_share rho slab w^2 = density. The slab is
+    // SLAB_RATIO of the spacing of those points, u rank_share^(-1/3), so what lands on the page
+    // is the same at every scale and phase of the levels: a slice of the same relative
+    // thickness through a prefix of a progressive blue-noise order, whose prefixes all look
+    // alike. The tone calibration, measured at a few scales, then holds at all. Solving
+    // density = SLAB_RATIO rank_share^(2/3) (w/u)^2 for the share:
+    float cells_per_pixel = u_cell / pixel_world;
+    float rank_share = pow(density * cells_per_pixel * cells_per_pixel / SLAB_RATIO, 1.5);
+    float slab = SLAB_RATIO * u_cell * pow(rank_share, -1.0 / 3.0);
+    float cell_cubed = u_cell * u_cell * u_cell;
+    // The densest tones would need cells under a pixel, which put several points in a pixel's
+    // one record: the share is held at what cells of DOT_FINEST_PIXELS give, smoothly (the cap
+    // is the same at every scale), and at all the points there are; a thicker slab makes up
+    // the density.
+    float finest = u_cell / (DOT_FINEST_PIXELS * pixel_world);
+    float held = min(rank_share, min(finest * finest * finest, 1.0));
+    slab *= rank_share / held;
+    rank_share = held;
+    // The coarsest level that holds every point of rank below rank_share: 8^-l >= rank_share
+    // (floor(log2) from the float's exponent bits: exact, and no transcendental function).
+    int octaves = ((floatBitsToInt(1.0 / rank_share) >> 23) & 255) - 127;
+    int level = clamp(octaves / 3, 0, DOT_LEVELS - 1);
+    float cell_size = u_cell * float(1 << level);
+    // Views far beyond the cell scale's range (the object tiny on the page) would need a slab
+    // wider than the steps cover: cover what they do, with a larger share for the density.
+    if (slab > MAX_SLAB_CELLS * cell_size) {
+        slab = MAX_SLAB_CELLS * cell_size;
+        rank_share = density * cell_cubed / (slab * pixel_world * pixel_world);
+    }
+    // The share at the point itself, from the share here and its slope over the page: every
+    // pixel that finds a point then judges it by the same share, to first order, so a point
+    // near the threshold does not come and go as the pixels move over it. (Derivatives of
+    // the share of all points, whose level does not matter, before any pixel leaves.)
+    // The slope is held to a quarter of the share per pixel: a 2x2 quad that straddles an
+    // outline or the edge of the stippled tones has no meaningful slope.
+    vec2 slope = clamp(vec2(dFdx(rank_share), dFdy(rank_share)),
+                       vec2(-0.25 * rank_share), vec2(0.25 * rank_share));
+    if (!stippled) {
+        return vec2(0.0);
+    }
+    float level_points = float(1 << (3 * level));
+    vec3 share_field = vec3(rank_share, slope) * level_points;  // of the level's points
+    float half_slab = 0.5 * slab;
+
+    // Walk the slab's stretch of the ray through the level's cells (3D DDA), SEARCH_STEPS
+    // cells. A point this pixel may claim lies up to a pixel and a half aside of its ray, where
+    // a tilted surface, and the slab with it, sits deeper or shallower by that much times the
+    // tilt's tangent: the stretch walked is so much longer, by up to half a cell each way
+    // (the steps cover no more; a point farther off is the claim of a pixel on its other side,
+    // whose ray meets the slab at the point's depth).
+    float facing = plane.w;
+    float tilt_tangent = sqrt(max(1.0 - facing * facing, 0.0)) / facing;
+    float half_walk = half_slab + min(1.5 * pixel_world * tilt_tangent, 0.5 * cell_size);
+    vec3 start = u_lattice * (object_pos - ray * half_walk) / cell_size;
+    vec3 along = (u_lattice * ray) * (2.0 * half_walk / cell_size);
+    vec3 magnitude = max(abs(along), vec3(1.0e-6));
+    ivec3 step_sign = ivec3(sign(along) + vec3(equal(along, vec3(0.0))));
+    vec3 t_delta = 1.0 / magnitude;
+    ivec3 cell = ivec3(floor(start));
+    vec3 to_edge = mix(start - vec3(cell), vec3(cell) + 1.0 - start, greaterThan(along, vec3(0.0)));
+    vec3 t_next = to_edge * t_delta;
+    // What each cell visited needs, once: the surface point and the slab's tangent plane in
+    // the level's cells (the plane's normal and the slab's half depth along it), and the
+    // map from normalised device coordinates to this pixel's own frame.
+    vec3 surface = u_lattice * object_pos / cell_size;
+    vec4 lattice_plane = vec4(u_lattice * plane.xyz, half_slab * facing / cell_size);
+    vec2 half_screen = 0.5 * u_screen_size;
+    vec4 page = vec4(half_screen, half_screen - floor(gl_FragCoord.xy));
+    vec3 best = vec3(2.0, 0.0, 0.0);
+    float t = 0.0;
+    for (int i = 0; i < SEARCH_STEPS; ++i) {
+        visit_cell(best, cell, t <= 1.0, level, cell_size, surface, lattice_plane, page,
+                   share_field);
+        bool by_x = t_next.x <= t_next.y && t_next.x <= t_next.z;
+        bool by_y = !by_x && t_next.y <= t_next.z;
+        vec3 axis = vec3(by_x, by_y, !by_x && !by_y);
+        t = dot(t_next, axis);
+        cell += ivec3(axis) * step_sign;
+        t_next += axis * t_delta;
+    }
+    if (best.x > 1.0) {
+        return vec2(0.0);
+    }
+    return vec2(255.0 - floor(best.x * 254.0 + 0.5), best.y * 16.0 + best.z) / 255.0;
+}
