@@ -88,6 +88,8 @@ class DotPasses:
         self.triangles = {id(p): FullscreenTriangle(ctx, p)
                           for p in (self.compact, self.thin, self.thin_last, self.fill)}
         self.result = self.ping  # the tiles the fill reads: where the last round wrote
+        self.fill_defines = {**defines, "AA_ANALYTIC": analytic, "FULLSCREEN_FAR": True}
+        self.id_target = self.id_depth = None  # read_ids' target, made on first use
 
     def tile_box(self, box: tuple[int, int, int, int] | None) -> tuple[int, int, int, int]:
         """The texels of the tiles holding the pixels of ``box`` (x, y, width, height), one
@@ -185,7 +187,57 @@ class DotPasses:
             self.tiles[1] + 2 * BORDER, self.tiles[0] + 2 * BORDER, 4)
         return bordered[BORDER:-BORDER, BORDER:-BORDER]
 
+    def read_ids(self, gbuffer: GBuffer, box=None):
+        """Which kept dots the picture shows at each pixel: the fill's DOT_IDS variant drawn
+        with the same tiles and depth test, read back as (height, width, 4) uint32, bottom row
+        first: up to three ids (tile index * 4 + slot + 1, tiles row by row as
+        ``read_tiles`` gives them; 0 none), then the paper under them (1 white, 2 grey,
+        3 solid ink; 0 where the scene drew nothing). Made on first use: a raster render
+        never pays for it."""
+        import numpy as np
+
+        ctx = self.ctx
+        if self.id_target is None:
+            self.ids = ctx.texture(self.size, 4, dtype="u4")
+            self.ids.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self.id_program = program(ctx, "dots/fill.glsl",
+                                      {**self.fill_defines, "DOT_IDS": True})
+            self.triangles[id(self.id_program)] = FullscreenTriangle(ctx, self.id_program)
+        if self.id_target is None or self.id_depth is not gbuffer.depth:
+            if self.id_target is not None:
+                self.id_target.release()
+            self.id_target = ctx.framebuffer(color_attachments=[self.ids],
+                                             depth_attachment=gbuffer.depth)
+            self.id_target.depth_mask = False
+            self.id_depth = gbuffer.depth
+        self.id_target.use()
+        ctx.scissor = None
+        self.id_target.clear(0.0, 0.0, 0.0, 0.0)
+        ctx.disable(moderngl.BLEND)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = ">"
+        try:
+            ctx.scissor = box
+            self.density.use(units.DOT_DENSITY)
+            gbuffer.colour.use(units.SOURCE)
+            self.result.use(units.DOT_TILES)
+            set_uniforms(self.id_program, {"u_dot_diameter": self.dot_pixels,
+                                           "u_dot_tiles_x": self.tiles[0],
+                                           "t_dot_density": units.DOT_DENSITY,
+                                           "t_colour": units.SOURCE,
+                                           "t_tiles": units.DOT_TILES})
+            self.triangles[id(self.id_program)].render()
+        finally:
+            ctx.scissor = None
+            ctx.depth_func = "<"
+            ctx.disable(moderngl.DEPTH_TEST)
+        return np.frombuffer(self.ids.read(), dtype=np.uint32).reshape(
+            self.size[1], self.size[0], 4)
+
     def release(self) -> None:
         for obj in (*self.triangles.values(), *self.targets.values(), self.ping, self.pong,
                     self.picture):
             obj.release()
+        if self.id_target is not None:
+            self.id_target.release()
+            self.ids.release()
