@@ -115,6 +115,13 @@ class SilhouettePass:
         ctx.blend_func = moderngl.DEFAULT_BLENDING
         ctx.scissor = None
 
+    def forget_target(self, colour) -> None:
+        """Release the framebuffer made for drawing on ``colour``, a texture its owner is
+        about to release (a cached one would outlive it)."""
+        framebuffer = self._framebuffers.pop(id(colour), None)
+        if framebuffer is not None:
+            framebuffer.release()
+
     def release(self) -> None:
         for obj in (self.triangle, *self._framebuffers.values()):
             obj.release()
