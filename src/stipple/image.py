@@ -12,6 +12,7 @@ import numpy as np
 from .errors import OutputError, UsageError
 
 OUTPUT_SUFFIXES = (".png", ".tif", ".tiff")
+VECTOR_SUFFIXES = (".svg", ".pdf")  # written from a VectorDrawing (stipple/vector)
 
 
 class StippleImage:
@@ -75,9 +76,18 @@ class StippleImage:
 def check_output_path(path: Path) -> str:
     """The format for ``path``; raises before any rendering if it cannot be written."""
     suffix = path.suffix.lower()
+    if suffix in VECTOR_SUFFIXES:
+        raise UsageError(f"cannot write {path} from pixels: an SVG or PDF holds the dots "
+                         "themselves; render with vector=True and save the VectorDrawing")
     if suffix not in OUTPUT_SUFFIXES:
         raise UsageError(f"cannot write {path}: unknown image format {suffix or '(no suffix)'!r} "
-                         "(use .png, .tif or .tiff)")
+                         "(use .png, .tif or .tiff, or .svg or .pdf for a vector drawing)")
+    check_output_folder(path)
+    return "PNG" if suffix == ".png" else "TIFF"
+
+
+def check_output_folder(path: Path) -> None:
+    """Raises before any rendering if no file can be written at ``path``."""
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise OutputError(f"cannot write {path}: folder {folder} does not exist")
@@ -85,7 +95,6 @@ def check_output_path(path: Path) -> str:
         raise OutputError(f"cannot write {path}: it is a folder")
     if not os.access(folder, os.W_OK):
         raise OutputError(f"cannot write {path}: folder {folder} is not writable")
-    return "PNG" if suffix == ".png" else "TIFF"
 
 
 def write_atomically(path: Path, data: bytes) -> None:
