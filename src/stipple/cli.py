@@ -23,6 +23,7 @@ from .camera import camera_fields
 from .errors import StippleError, UsageError, VolumeWarning
 from .options import option_flag
 from .style import preset_description, preset_names, style_fields
+from .vector.options import vector_fields
 from .volume.options import volume_fields
 
 EXIT_CODES_HELP = ("Exit codes: 0 ok, 2 usage error, 3 bad input data, 4 no OpenGL driver, "
@@ -190,7 +191,33 @@ def _picture_options(func):
                         help=f"preset ({', '.join(preset_names())}) or a .toml/.json style "
                              "file [default: stipple]")(func)
     return click.option("-o", "--output", type=click.Path(path_type=Path), required=True,
-                        help="output image, .png or .tif/.tiff")(func)
+                        help="output image, .png or .tif/.tiff; or .svg or .pdf, the drawing "
+                             "as vectors (round dots as circles, lines as paths)")(func)
+
+
+def _output_kind(output: Path, options: dict[str, Any]):
+    """Checks ``output`` before anything is drawn; takes the VectorOptions flags out of
+    ``options``. The VectorOptions for an .svg or .pdf, None for a raster picture."""
+    from .image import check_output_path
+    from .io.writers import check_vector_output, vector_writer
+    from .vector.options import VectorOptions
+
+    given = _overrides({name: options.pop(name) for name in vector_fields()})
+    if vector_writer(output) is not None:
+        check_vector_output(output)
+        return VectorOptions(**given)
+    check_output_path(output)
+    if given:
+        flags = ", ".join("--" + name.replace("_", "-") for name in given)
+        raise UsageError(f"{flags} applies to .svg and .pdf output, not to {output}")
+    return None
+
+
+def _save(result, output: Path, dpi: float | None, vector_options) -> None:
+    if vector_options is None:
+        result.save(output, dpi=dpi)
+    else:
+        result.save(output, dpi=dpi, options=vector_options)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]},
@@ -200,7 +227,7 @@ def app():
     """Draw 3D meshes and volumes as stipple illustrations."""
 
 
-OUTPUT_GROUP = ("output", "dpi", "transparent", "quiet", "help")
+OUTPUT_GROUP = ("output", "dpi", "transparent", "plot_order", "plot_dot", "quiet", "help")
 CAMERA_GROUP = tuple(camera_fields())
 LOOK_GROUP = ("style_name",) + tuple(n for n in style_fields() if n != "transparent")
 
@@ -210,6 +237,7 @@ RENDER_EXAMPLES = """Examples:
   stipple render bunny.ply -o bunny.png --style charcoal --gamma 2.7
   stipple render scan.stl -o print.tif --up z --dpi 600 --dot-size 0.2mm
   stipple render mesh.obj -o soft.png --aa ssaa:3 --silhouettes
+  stipple render bunny.ply -o plot.svg --silhouettes --plot-order --dpi 300
   stipple render --style pen-ink --help     # the defaults shown are pen-ink's
 
 """ + EXIT_CODES_HELP
@@ -223,18 +251,20 @@ RENDER_EXAMPLES = """Examples:
 @_picture_options
 @_field_options(style_fields())
 @_field_options(camera_fields())
+@_field_options(vector_fields(), style_defaults=False)
 def render_command(mesh: Path, output: Path, style_name: str | None, dpi: str | None,
                    quiet: bool, max_memory: str | None, **options: Any):
-    """Render a mesh file (OBJ, PLY, STL, OFF, glTF/GLB) as a stipple drawing."""
-    from .image import check_output_path
+    """Render a mesh file (OBJ, PLY, STL, OFF, glTF/GLB) as a stipple drawing: a picture,
+    or with -o drawing.svg / .pdf the dots and lines themselves, for plotters and print."""
     from .render import render
 
     resolution = _dpi(dpi)
     budget = _max_memory(max_memory)
-    check_output_path(output)
-    image = render(mesh, style_name, dpi=resolution, progress=False if quiet else None,
-                   max_memory=budget, **_overrides(options))
-    image.save(output, dpi=resolution)
+    vector_options = _output_kind(output, options)
+    result = render(mesh, style_name, dpi=resolution, progress=False if quiet else None,
+                    max_memory=budget, vector=vector_options is not None,
+                    **_overrides(options))
+    _save(result, output, resolution, vector_options)
     click.echo(str(output))
 
 
@@ -292,6 +322,7 @@ VOLUME_EXAMPLES = """Examples:
 @_field_options(volume_fields())
 @_field_options(style_fields(), skip=("shading", "flat"))
 @_field_options(camera_fields(), defaults={"up": "z"})
+@_field_options(vector_fields(), style_defaults=False)
 def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str | None,
                    shape: str | None, dtype: str | None, endian: str, spacing: str | None,
                    series: str | None, quiet: bool, max_memory: str | None,
@@ -300,7 +331,6 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
     stipple drawing: an iso surface (--mode iso) or direct volume rendering (--mode dvr) over
     the scalar ranges given with --range. Scans are drawn in their LPS frame with --up z by
     default, so --view 0,0 looks at the patient from the front."""
-    from .image import check_output_path
     from .options import parse_vector
     from .progress import Progress
     from .volume import render_volume
@@ -308,12 +338,13 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
     resolution = _dpi(dpi)
     voxel_size = None if spacing is None else parse_vector(spacing, 3, "--spacing")
     budget = _max_memory(max_memory)
-    check_output_path(output)
+    vector_options = _output_kind(output, options)
     with Progress(False if quiet else None) as progress, _volume_warnings_to(progress):
-        image = render_volume(volume, style_name, dpi=resolution, shape=_shape(shape),
-                              dtype=dtype, endian=endian, spacing=voxel_size, series=series,
-                              progress=progress, max_memory=budget, **_overrides(options))
-    image.save(output, dpi=resolution)
+        result = render_volume(volume, style_name, dpi=resolution, shape=_shape(shape),
+                               dtype=dtype, endian=endian, spacing=voxel_size, series=series,
+                               progress=progress, max_memory=budget,
+                               vector=vector_options is not None, **_overrides(options))
+    _save(result, output, resolution, vector_options)
     click.echo(str(output))
 
 

@@ -509,34 +509,47 @@ class MeshScene:
 
 
 def draw(scene: Scene, style: Style, camera: Camera, dpi: float | None = None, *,
-         progress: bool | Progress | None = None) -> StippleImage:
+         progress: bool | Progress | None = None, vector: bool = False):
     """One picture of ``scene``: check, make the renderer, draw, read back, release.
     ``progress`` as for ``render``; a scene pass that can say how far it is (volumes) reports
-    to it as the draw goes."""
+    to it as the draw goes. ``vector``: a ``stipple.vector.VectorDrawing`` of the same draw
+    instead of the picture alone."""
     check_dpi(dpi)
+    if vector:
+        from .vector import check_vector_style
+        check_vector_style(style)
     with progress_for(progress) as shown:
         with scene.renderer(style, camera, dpi) as renderer:
             with shown.task("rendering") as task:
                 renderer.report_progress(task if shown.enabled else None)
                 renderer.draw()
-                return renderer.read()
+                if not vector:
+                    return renderer.read()
+            with shown.task("tracing the vector drawing"):
+                from .vector import vector_drawing
+                return vector_drawing(renderer)
 
 
 def render(mesh: Any, style: Style | str | None = None, camera: Camera | None = None, *,
            dpi: float | None = None, progress: bool | Progress | None = None,
-           max_memory: Any = None, **overrides: Any) -> StippleImage:
+           max_memory: Any = None, vector: bool = False, **overrides: Any):
     """Render ``mesh`` (a path, a trimesh.Trimesh, (vertices, faces) or MeshData) as a stipple
     drawing. ``style`` is a preset name, a style file or a Style; keyword overrides set single
     Style or Camera fields, e.g. ``render("bunny.ply", "charcoal", gamma=2.7, size=(800, 600))``.
     ``progress`` (default: when stderr is a terminal) shows the load and the render on stderr
     when they take more than a couple of seconds (``stipple.progress``); ``max_memory``
     (bytes, or ``"4G"``) replaces the memory budget a mesh file is checked against before it
-    is read (``stipple.limits``).
+    is read (``stipple.limits``). ``vector=True`` returns a ``stipple.vector.VectorDrawing``
+    (the visible dots as circles, the lines as paths, ``.save("x.svg")`` or ``.pdf``; its
+    ``image`` the picture) instead of a ``StippleImage``; it needs round dots.
     """
     style, camera = resolve(style, camera, **overrides)
     check_dpi(dpi)
+    if vector:
+        from .vector import check_vector_style
+        check_vector_style(style)  # before the mesh is loaded
     with progress_for(progress) as shown:
         with shown.task(f"loading {mesh}" if isinstance(mesh, (str, os.PathLike))
                         else "preparing the mesh"):
             data = load_mesh(mesh, max_memory=max_memory)
-        return draw(MeshScene(data), style, camera, dpi, progress=shown)
+        return draw(MeshScene(data), style, camera, dpi, progress=shown, vector=vector)

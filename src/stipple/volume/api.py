@@ -21,7 +21,7 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
                   *, dpi: float | None = None, options: VolumeOptions | None = None,
                   shape=None, dtype=None, endian: str = "little", spacing=None,
                   series: str | None = None, progress: bool | Progress | None = None,
-                  max_memory: Any = None, **overrides: Any) -> StippleImage:
+                  max_memory: Any = None, vector: bool = False, **overrides: Any):
     """Render a scalar volume as a stipple drawing.
 
     ``source`` is a volume file (NRRD, NIfTI, DICOM file or folder, .npy/.npz, raw with
@@ -36,7 +36,9 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
     ``"4G"``) replaces the memory budget a load and its render are checked against before
     anything is allocated (``stipple.limits``). ``progress`` (default: when
     stderr is a terminal; or a ``stipple.progress.Progress`` to report to) shows how far the
-    load and the render are, for runs that take more than a couple of seconds.
+    load and the render are, for runs that take more than a couple of seconds. ``vector=True``
+    returns a ``stipple.vector.VectorDrawing`` instead of a ``StippleImage``, as for
+    ``render``.
     """
     volume_changes, rest = split_overrides(overrides)
     options = (options or VolumeOptions()).replace(**volume_changes)
@@ -44,10 +46,14 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
         camera = Camera(up="z")
     style, camera = resolve(style, camera, **rest)
     check_dpi(dpi)
+    if vector:
+        from ..vector import check_vector_style
+        check_vector_style(style)  # before the volume is loaded
     with progress_for(progress) as shown:
         field = as_field(source, shape=shape, dtype=dtype, endian=endian, spacing=spacing,
                          series=series, max_memory=max_memory, progress=shown)
-        return draw(VolumeScene(field, options), style, camera, dpi, progress=shown)
+        return draw(VolumeScene(field, options), style, camera, dpi, progress=shown,
+                    vector=vector)
 
 
 def as_field(source: Any, *, shape=None, dtype=None, endian: str = "little", spacing=None,
