@@ -1,11 +1,12 @@
 # Two entry points: `make demo` and `make test`. Both set up everything on a fresh Debian
-# machine first: the system libraries for headless OpenGL, a virtual environment, the package.
+# machine first: the system libraries for headless OpenGL (and Cairo, for PDF output), a virtual
+# environment, the package.
 
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
-DEB_PACKAGES := libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri
+DEB_PACKAGES := libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri libcairo2
 # The tests also validate every shader as GLSL ES 3.00 (WebGL2) with glslangValidator, and
 # drive the viewer in Debian's headless Chromium (WebGL2 on llvmpipe).
 TEST_DEB_PACKAGES := glslang-tools chromium
