@@ -285,8 +285,8 @@ def pen_up(path: Path) -> tuple[float, np.ndarray]:
 
 def test_plot_order_cuts_the_pen_up_travel_on_the_bunny(tmp_path):
     """Against the renderer's tile order (already row by row), vpype's linesort cuts the
-    travel about 2.6 times; no order can do better than the sum of each dot's distance to its
-    nearest neighbour, which is under 4 times below the tile order here."""
+    travel; no order can do better than the sum of each dot's distance to its nearest
+    neighbour, which the plot order comes close to."""
     from scipy.spatial import cKDTree
 
     drawing = draw(size=(640, 480), silhouettes=True)
@@ -295,8 +295,11 @@ def test_plot_order_cuts_the_pen_up_travel_on_the_bunny(tmp_path):
     (before, dots_before), (after, dots_after) = pen_up(file_order), pen_up(plot_order)
     assert np.array_equal(np.unique(dots_before.round(2), axis=0),
                           np.unique(dots_after.round(2), axis=0))  # the same dots, reordered
-    assert before / after >= 2.4
     nearest = cKDTree(dots_after).query(dots_after, k=2)[0][:, 1].sum()
+    print(f"pen-up travel: tile order {before:.0f}, plot order {after:.0f} "
+          f"({before / after:.2f}x shorter); nearest-neighbour bound {nearest:.0f} "
+          f"({before / nearest:.2f}x below tile order)")
+    assert before / after >= 2.4
     assert after <= 1.6 * nearest
 
 
@@ -413,3 +416,23 @@ def test_the_id_variant_of_the_fill_compiles_for_desktop_and_webgl2(tmp_path):
         path.write_text(build_source("dots/fill.glsl", stage, "webgl2", defines))
         result = subprocess.run([validator, str(path)], capture_output=True, text=True)
         assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_every_registered_writer_resolves_and_saving_dispatches_on_it(monkeypatch, tmp_path,
+                                                                      dots_only):
+    from stipple.io import writers
+
+    for writer in writers.WRITERS:
+        assert callable(writer.load()), writer
+    every = [e for w in writers.WRITERS for e in w.extensions]
+    assert len(every) == len(set(every))
+    # a new format is one registry entry (and its module): nothing else changes
+    import stipple.io.svg
+
+    monkeypatch.setattr(stipple.io.svg, "count_bytes",
+                        lambda drawing, options: str(drawing.circle_count).encode(),
+                        raising=False)
+    monkeypatch.setattr(writers, "WRITERS", writers.WRITERS + (
+        writers.Writer("count", (".count",), "svg:count_bytes"),))
+    path = dots_only.save(tmp_path / "dots.count")
+    assert path.read_text() == str(dots_only.circle_count)

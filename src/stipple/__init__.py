@@ -11,6 +11,7 @@ from .io.mesh import MeshData, load_mesh
 from .io.volume import Volume, load_volume
 from .render import render
 from .style import Style, load_style, preset_names
+from .vector import VectorDrawing, VectorOptions
 from .volume import VolumeOptions, render_volume
 
 try:
@@ -21,5 +22,6 @@ except PackageNotFoundError:  # running from a source tree
 __all__ = [
     "Animation", "AnimationOptions", "animate", "Camera", "GPUError", "InputError", "MeshData", "OutputError", "StippleError",
     "StippleImage", "Style", "UsageError", "load_mesh", "load_style", "preset_names", "render",
-    "render_volume", "VolumeOptions", "load_volume", "Volume", "__version__",
+    "render_volume", "VolumeOptions", "load_volume", "Volume", "VectorDrawing", "VectorOptions",
+    "__version__",
 ]

@@ -23,10 +23,11 @@ import numpy as np
 from ..errors import UsageError
 from ..style import Style
 from .drawing import DotLayer, VectorDrawing
-from .trace import polyline_length, region_outlines, simplify, skeleton_paths
+from .trace import polyline_length, region_outlines, simplify, skeleton_paths, smooth
 
 MIN_VISIBLE = 0.5      # dots cut by the outline: the least share of the disc written
-LINE_TOLERANCE = 0.5   # output pixels a simplified line may leave the traced one by
+LINE_SMOOTHING = 1.5   # traced lines: Gaussian along the line, in target pixels
+LINE_TOLERANCE = 0.25  # output pixels a simplified line may leave the smoothed one by
 OUTLINE_TOLERANCE = 0.75
 MERGE_TOLERANCE = 1.5  # output pixels between line ends that are joined
 
@@ -156,14 +157,14 @@ def read_line_mask(renderer) -> np.ndarray | None:
 
 
 def trace_lines(mask: np.ndarray, scale: int, line_width: float) -> tuple[np.ndarray, ...]:
-    """Line pixels (target pixels) to polylines in output pixels: traced, joined, simplified,
-    specks dropped."""
+    """Line pixels (target pixels) to polylines in output pixels: traced, joined, smoothed,
+    simplified, specks dropped."""
     from .order import merge_lines
 
     traced = _to_page(skeleton_paths(mask), scale)
     merged = merge_lines(traced, MERGE_TOLERANCE)
     shortest = min_line_length(line_width)
-    return tuple(simplify(line, LINE_TOLERANCE) for line in merged
+    return tuple(simplify(smooth(line, LINE_SMOOTHING), LINE_TOLERANCE) for line in merged
                  if polyline_length(line) >= shortest)
 
 

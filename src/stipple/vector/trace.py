@@ -3,9 +3,9 @@ regions (the object, three-tone's grey paper, solid ink).
 
 Coordinates are those of the picture, x right and y down, in pixels, a pixel's centre at
 half-integers: (col + 0.5, row + 0.5). scikit-image does the image work (the skeleton of the
-lines, the marching-squares contours of the regions, Douglas-Peucker simplification); the one
-thing done here is to read the skeleton's pixels off as polylines between its ends and
-junctions.
+lines, the marching-squares contours of the regions, Douglas-Peucker simplification) and scipy
+the smoothing; what is done here is to read the skeleton's pixels off as polylines between its
+ends and junctions.
 """
 
 from __future__ import annotations
@@ -98,6 +98,23 @@ def region_outlines(mask: np.ndarray) -> list[np.ndarray]:
     padded = np.pad(np.asarray(mask, dtype=np.float32), 1)  # every contour closes
     return [np.column_stack([c[:, 1] - 0.5, c[:, 0] - 0.5])
             for c in find_contours(padded, 0.5) if len(c) >= 4]
+
+
+def smooth(polyline: np.ndarray, sigma: float) -> np.ndarray:
+    """The polyline's points averaged along it with a Gaussian of ``sigma`` points, which
+    irons out the pixel stairs of a traced line; a loop (first point repeated last) stays
+    closed, an open line keeps its ends."""
+    from scipy.ndimage import gaussian_filter1d
+
+    points = np.asarray(polyline, dtype=np.float64)
+    if len(points) < 3 or sigma <= 0:
+        return points
+    if np.array_equal(points[0], points[-1]):
+        ring = gaussian_filter1d(points[:-1], sigma, axis=0, mode="wrap")
+        return np.vstack([ring, ring[:1]])
+    smoothed = gaussian_filter1d(points, sigma, axis=0, mode="nearest")
+    smoothed[0], smoothed[-1] = points[0], points[-1]
+    return smoothed
 
 
 def simplify(polyline: np.ndarray, tolerance: float) -> np.ndarray:
