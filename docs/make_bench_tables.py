@@ -1,7 +1,7 @@
 """Rewrite the benchmark tables of README.md and docs/*.md from the committed bench JSON.
 
     stipple bench --case bunny --repeat 15 -o docs/bench/bunny.json    # and dense, stent,
-    python docs/make_bench_tables.py                                     # volume512, animate
+    python docs/make_bench_tables.py                                # volume512, animate, svg
 
 Each table says what produced it: the driver, the cores, the size, the repetitions and the
 ``stipple bench`` command, all read from the JSON. ``--check`` exits 1 where a table differs
@@ -140,8 +140,39 @@ def animate_table() -> str | None:
             "`docs/bench/animate.json`.\n")
 
 
+def vector_table() -> str | None:
+    report = load("svg")
+    if report is None:
+        return None
+    case = report["cases"][0]
+    lines = ["| style | circles | lines | PNG ms | SVG ms (× PNG) | SVG with --plot-order ms "
+             "(× PNG) | PDF ms (× PNG) | PNG / SVG / PDF bytes |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    targets = []
+    for name, style in case["styles"].items():
+        paths = style["paths"]
+
+        def cell(kind: str) -> str:
+            return f"{paths[kind]['median_ms']:.0f} ({paths[kind]['ratio_to_png']:.2f}×)"
+
+        sizes = " / ".join(f"{paths[k]['bytes'] / 1e6:.2f} MB" for k in ("png", "svg", "pdf"))
+        lines.append(f"| `{name}` | {style['circles']:,} | {style['lines']} | "
+                     f"{paths['png']['median_ms']:.0f} | {cell('svg')} | "
+                     f"{cell('svg-plot-order')} | {cell('pdf')} | {sizes} |")
+        target = style["target"]
+        targets.append(f"`{name}` {target['svg_ratio_to_png']:.2f}× "
+                       f"({'met' if target['met'] else 'missed'})")
+    return ("\n".join(lines) + f"\n\nTarget: SVG export at most "
+            f"{next(iter(case['styles'].values()))['target']['target']:g}× the PNG path's time; "
+            "in this run " + "; ".join(targets) + f". Medians of {case['repeat']} interleaved "
+            f"PNG and SVG exports and {case['slow_repeat']} of the others, each a whole export "
+            "from a warm renderer (draw, read back, encode or trace, write).\n\n"
+            + provenance([report]) + "\n")
+
+
 REGIONS = {
     "bench:animate": (ROOT / "README.md", animate_table),
+    "bench:svg": (ROOT / "README.md", vector_table),
     "bench:surface": (ROOT / "README.md", lambda: surface_table()),
     "bench:volume": (ROOT / "README.md", volume_table),
     "bench:aa": (DOCS / "antialiasing-and-silhouettes.md", lambda: surface_table(True)),

@@ -381,10 +381,13 @@ def bench_animate(progress: Task | None = None) -> dict:
 def run_bench(repeat: int = 15, size: str = "1600x1200",
               progress: bool | Progress | None = False,
               cases: tuple[str, ...] = CASES) -> dict:
+    from .bench_vector import VECTOR_CASE, bench_vector
+
     dims = parse_size(size)
-    unknown = [c for c in cases if c not in CASES + (ANIMATE_CASE,)]
+    known = CASES + (ANIMATE_CASE, VECTOR_CASE)
+    unknown = [c for c in cases if c not in known]
     if unknown:
-        raise UsageError(f"--case must be one of {', '.join(CASES + (ANIMATE_CASE,))} or all, "
+        raise UsageError(f"--case must be one of {', '.join(known)} or all, "
                          f"got {unknown[0]!r}")
     caps = capabilities()
     meshes = {"bunny": bunny, "dense": dense_mesh}
@@ -410,6 +413,8 @@ def run_bench(repeat: int = 15, size: str = "1600x1200",
                     result = bench_volume(case, dims, repeat, task)
                 elif case == ANIMATE_CASE:
                     result = bench_animate(task)
+                elif case == VECTOR_CASE:
+                    result = bench_vector(dims, repeat, task)
                 else:
                     result = bench_surface(meshes[case](), case, dims, repeat, task)
             report["cases"].append(result)

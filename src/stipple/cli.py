@@ -19,6 +19,7 @@ import click
 from . import __version__
 from .animation.options import animation_fields
 from .bench import ANIMATE_CASE, CASES
+from .bench_vector import VECTOR_CASE
 from .camera import camera_fields
 from .errors import StippleError, UsageError, VolumeWarning
 from .options import option_flag
@@ -516,9 +517,9 @@ def view_command(model: Path | None, port: int, host: str, no_browser: bool, sha
 @click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
 @_quiet_option
 def demo_command(folder: Path, size: str, quiet: bool):
-    """Render the built-in samples: the Stanford bunny in every preset style and as a
-    turntable GIF (a quarter of --size), the stent CT as an iso surface and by direct volume
-    rendering, and the skull CT as an iso surface."""
+    """Render the built-in samples: the Stanford bunny in every preset style, as an SVG for
+    plotters (bunny-stipple.svg) and as a turntable GIF (a quarter of --size), the stent CT as
+    an iso surface and by direct volume rendering, and the skull CT as an iso surface."""
     from .demo import run_demo
 
     for path in run_demo(folder, size, progress=False if quiet else None):
@@ -539,11 +540,12 @@ def styles_command():
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
               help="also write the JSON here")
 @click.option("--case", "case", default="all", show_default=True,
-              type=click.Choice(CASES + (ANIMATE_CASE, "all")),
+              type=click.Choice(CASES + (ANIMATE_CASE, VECTOR_CASE, "all")),
               help="the built-in bunny, a 1.3-million-triangle icosphere, the stent CT "
                    "(iso and dvr), a generated 512^3 16-bit volume, or all of these; animate: "
                    "a 120-frame bunny turntable to MP4 and GIF at 800x600 and 1600x1200 with "
-                   "one and two workers (--size and --repeat do not apply)")
+                   "one and two workers (--size and --repeat do not apply); svg: the bunny "
+                   "written as SVG, plot-ordered SVG and PDF against PNG")
 @_quiet_option
 def bench_command(repeat: int, size: str, output: Path | None, case: str, quiet: bool):
     """Time the render modes (JSON with medians, spreads and ratios)."""

@@ -1,6 +1,7 @@
-"""``stipple demo``: the built-in samples into one folder: the bunny in every preset and as a
-turntable GIF, the stent CT as an iso surface and by direct volume rendering, and the skull CT
-as an iso surface."""
+"""``stipple demo``: the built-in samples into one folder: the bunny in every preset, as an SVG
+for plotters and print (``bunny-stipple.svg``: the stipple preset with outlines, its dots as
+circles and its lines as paths) and as a turntable GIF, the stent CT as an iso surface and by direct volume rendering, and the
+skull CT as an iso surface."""
 
 from __future__ import annotations
 
@@ -17,11 +18,13 @@ from .style import preset_names
 # stills' width and height, so the GIF stays small.
 TURNTABLE = {"frames": 60, "fps": 20.0}
 TURNTABLE_NAME = "bunny-turntable.gif"
+VECTOR_NAME = "bunny-stipple.svg"
+VECTOR_STYLE = {"style": "stipple", "silhouettes": True}  # as the README's figure
 
 
 def demo_pictures() -> list[str]:
-    """The names of the stills ``run_demo`` writes, in order (without .png); the turntable
-    GIF (``TURNTABLE_NAME``) follows them."""
+    """The names of the stills ``run_demo`` writes, in order (without .png); the SVG of
+    bunny (``VECTOR_NAME``) and the turntable GIF (``TURNTABLE_NAME``) follow them."""
     return ([f"bunny-{name}" for name in preset_names()] + list(STENT_VIEWS)
             + ["skull-iso"])
 
@@ -46,7 +49,7 @@ def run_demo(folder: Path, size: str = "1600x1200",
         raise OutputError(f"cannot create {folder}: {exc.strerror}") from None
     written = []
     with progress_for(progress) as shown:
-        overall = shown.task("demo", total=len(demo_pictures()) + 1)
+        overall = shown.task("demo", total=len(demo_pictures()) + 2)
 
         def save(image, name: str) -> None:
             written.append(image.save(folder / f"{name}.png"))
@@ -55,6 +58,9 @@ def run_demo(folder: Path, size: str = "1600x1200",
         mesh = bunny()
         for name in preset_names():
             save(render(mesh, name, size=(width, height), progress=shown), f"bunny-{name}")
+        written.append(render(mesh, size=(width, height), progress=shown, vector=True,
+                              **VECTOR_STYLE).save(folder / VECTOR_NAME))
+        overall.update(len(written))
         small = (max(16, width // 4 // 2 * 2), max(16, height // 4 // 2 * 2))
         written.append(turntable_gif(mesh, folder / TURNTABLE_NAME, small, progress=shown))
         overall.update(len(written))
