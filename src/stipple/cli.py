@@ -19,10 +19,12 @@ import click
 from . import __version__
 from .animation.options import animation_fields
 from .bench import ANIMATE_CASE, CASES
+from .bench_vector import VECTOR_CASE
 from .camera import camera_fields
 from .errors import StippleError, UsageError, VolumeWarning
 from .options import option_flag
 from .style import preset_description, preset_names, style_fields
+from .vector.options import vector_fields
 from .volume.options import volume_fields
 
 EXIT_CODES_HELP = ("Exit codes: 0 ok, 2 usage error, 3 bad input data, 4 no OpenGL driver, "
@@ -202,7 +204,33 @@ def _picture_options(func):
                         help=f"preset ({', '.join(preset_names())}) or a .toml/.json style "
                              "file [default: stipple]")(func)
     return click.option("-o", "--output", type=click.Path(path_type=Path), required=True,
-                        help="output image, .png or .tif/.tiff")(func)
+                        help="output image, .png or .tif/.tiff; or .svg or .pdf, the drawing "
+                             "as vectors (round dots as circles, lines as paths)")(func)
+
+
+def _output_kind(output: Path, options: dict[str, Any]):
+    """Checks ``output`` before anything is drawn; takes the VectorOptions flags out of
+    ``options``. The VectorOptions for an .svg or .pdf, None for a raster picture."""
+    from .image import check_output_path
+    from .io.writers import check_vector_output, vector_writer
+    from .vector.options import VectorOptions
+
+    given = _overrides({name: options.pop(name) for name in vector_fields()})
+    if vector_writer(output) is not None:
+        check_vector_output(output)
+        return VectorOptions(**given)
+    check_output_path(output)
+    if given:
+        flags = ", ".join("--" + name.replace("_", "-") for name in given)
+        raise UsageError(f"{flags} applies to .svg and .pdf output, not to {output}")
+    return None
+
+
+def _save(result, output: Path, dpi: float | None, vector_options) -> None:
+    if vector_options is None:
+        result.save(output, dpi=dpi)
+    else:
+        result.save(output, dpi=dpi, options=vector_options)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]},
@@ -212,7 +240,7 @@ def app():
     """Draw 3D meshes and volumes as stipple illustrations."""
 
 
-OUTPUT_GROUP = ("output", "dpi", "transparent", "quiet", "help")
+OUTPUT_GROUP = ("output", "dpi", "transparent", "plot_order", "plot_dot", "quiet", "help")
 CAMERA_GROUP = tuple(camera_fields())
 LOOK_GROUP = ("style_name",) + tuple(n for n in style_fields() if n != "transparent")
 
@@ -222,6 +250,7 @@ RENDER_EXAMPLES = """Examples:
   stipple render bunny.ply -o bunny.png --style charcoal --gamma 2.7
   stipple render scan.stl -o print.tif --up z --dpi 600 --dot-size 0.2mm
   stipple render mesh.obj -o soft.png --aa ssaa:3 --silhouettes
+  stipple render bunny.ply -o plot.svg --silhouettes --plot-order --dpi 300
   stipple render --style pen-ink --help     # the defaults shown are pen-ink's
 
 """ + EXIT_CODES_HELP
@@ -235,18 +264,20 @@ RENDER_EXAMPLES = """Examples:
 @_picture_options
 @_field_options(style_fields())
 @_field_options(camera_fields())
+@_field_options(vector_fields(), style_defaults=False)
 def render_command(mesh: Path, output: Path, style_name: str | None, dpi: str | None,
                    quiet: bool, max_memory: str | None, **options: Any):
-    """Render a mesh file (OBJ, PLY, STL, OFF, glTF/GLB) as a stipple drawing."""
-    from .image import check_output_path
+    """Render a mesh file (OBJ, PLY, STL, OFF, glTF/GLB) as a stipple drawing: a picture,
+    or with -o drawing.svg / .pdf the dots and lines themselves, for plotters and print."""
     from .render import render
 
     resolution = _dpi(dpi)
     budget = _max_memory(max_memory)
-    check_output_path(output)
-    image = render(mesh, style_name, dpi=resolution, progress=False if quiet else None,
-                   max_memory=budget, **_overrides(options))
-    image.save(output, dpi=resolution)
+    vector_options = _output_kind(output, options)
+    result = render(mesh, style_name, dpi=resolution, progress=False if quiet else None,
+                    max_memory=budget, vector=vector_options is not None,
+                    **_overrides(options))
+    _save(result, output, resolution, vector_options)
     click.echo(str(output))
 
 
@@ -304,6 +335,7 @@ VOLUME_EXAMPLES = """Examples:
 @_field_options(volume_fields())
 @_field_options(style_fields(), skip=("shading", "flat"))
 @_field_options(camera_fields(), defaults={"up": "z"})
+@_field_options(vector_fields(), style_defaults=False)
 def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str | None,
                    shape: str | None, dtype: str | None, endian: str, spacing: str | None,
                    series: str | None, quiet: bool, max_memory: str | None,
@@ -312,7 +344,6 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
     stipple drawing: an iso surface (--mode iso) or direct volume rendering (--mode dvr) over
     the scalar ranges given with --range. Scans are drawn in their LPS frame with --up z by
     default, so --view 0,0 looks at the patient from the front."""
-    from .image import check_output_path
     from .options import parse_vector
     from .progress import Progress
     from .volume import render_volume
@@ -320,12 +351,13 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
     resolution = _dpi(dpi)
     voxel_size = None if spacing is None else parse_vector(spacing, 3, "--spacing")
     budget = _max_memory(max_memory)
-    check_output_path(output)
+    vector_options = _output_kind(output, options)
     with Progress(False if quiet else None) as progress, _volume_warnings_to(progress):
-        image = render_volume(volume, style_name, dpi=resolution, shape=_shape(shape),
-                              dtype=dtype, endian=endian, spacing=voxel_size, series=series,
-                              progress=progress, max_memory=budget, **_overrides(options))
-    image.save(output, dpi=resolution)
+        result = render_volume(volume, style_name, dpi=resolution, shape=_shape(shape),
+                               dtype=dtype, endian=endian, spacing=voxel_size, series=series,
+                               progress=progress, max_memory=budget,
+                               vector=vector_options is not None, **_overrides(options))
+    _save(result, output, resolution, vector_options)
     click.echo(str(output))
 
 
@@ -599,9 +631,9 @@ def view_command(model: Path | None, port: int, host: str, no_browser: bool, sha
 @click.option("--size", default="1600x1200", show_default=True, metavar="WIDTHxHEIGHT")
 @_quiet_option
 def demo_command(folder: Path, size: str, quiet: bool):
-    """Render the built-in samples: the Stanford bunny in every preset style and as a
-    turntable GIF (a quarter of --size), the stent CT as an iso surface and by direct volume
-    rendering, and the skull CT as an iso surface."""
+    """Render the built-in samples: the Stanford bunny in every preset style, as an SVG for
+    plotters (bunny-stipple.svg) and as a turntable GIF (a quarter of --size), the stent CT as
+    an iso surface and by direct volume rendering, and the skull CT as an iso surface."""
     from .demo import run_demo
 
     for path in run_demo(folder, size, progress=False if quiet else None):
@@ -622,11 +654,12 @@ def styles_command():
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
               help="also write the JSON here")
 @click.option("--case", "case", default="all", show_default=True,
-              type=click.Choice(CASES + (ANIMATE_CASE, "all")),
+              type=click.Choice(CASES + (ANIMATE_CASE, VECTOR_CASE, "all")),
               help="the built-in bunny, a 1.3-million-triangle icosphere, the stent CT "
                    "(iso and dvr), a generated 512^3 16-bit volume, or all of these; animate: "
                    "a 120-frame bunny turntable to MP4 and GIF at 800x600 and 1600x1200 with "
-                   "one and two workers (--size and --repeat do not apply)")
+                   "one and two workers (--size and --repeat do not apply); svg: the bunny "
+                   "written as SVG, plot-ordered SVG and PDF against PNG")
 @_quiet_option
 def bench_command(repeat: int, size: str, output: Path | None, case: str, quiet: bool):
     """Time the render modes (JSON with medians, spreads and ratios)."""
