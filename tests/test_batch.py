@@ -173,6 +173,36 @@ def test_tif_files_are_what_render_writes_with_the_same_dpi(capsys, tmp_path, in
     assert (out / "box.tif").read_bytes() == single.read_bytes()
 
 
+@pytest.mark.parametrize("fmt", ["svg", "pdf"])
+def test_vector_files_are_what_render_and_volume_write(capsys, tmp_path, inputs, fmt):
+    """A mesh and a volume drawn as vectors: the same bytes as single runs, and dots in them."""
+    out = tmp_path / "out"
+    assert run_cli(capsys, "batch", inputs["sphere"], inputs["stent"], "-o", out, *COMMON,
+                   *VOLUME_FLAGS, "--silhouettes", "--format", fmt)[0] == 0
+    single = tmp_path / f"sphere.{fmt}"
+    assert run_cli(capsys, "render", inputs["sphere"], "-o", single, *COMMON,
+                   "--silhouettes")[0] == 0
+    assert (out / f"sphere.{fmt}").read_bytes() == single.read_bytes()
+    single = tmp_path / f"stent.{fmt}"
+    assert run_cli(capsys, "volume", inputs["stent"], "-o", single, *COMMON, *VOLUME_FLAGS,
+                   "--silhouettes")[0] == 0
+    assert (out / f"stent.{fmt}").read_bytes() == single.read_bytes()
+    if fmt == "svg":
+        assert (out / "sphere.svg").read_text().count("<circle") > 100
+
+
+def test_a_manifest_item_with_texel_dots_fails_alone_in_an_svg_batch(capsys, tmp_path, inputs):
+    manifest = tmp_path / "items.toml"
+    manifest.write_text(f'[[items]]\ninput = "{inputs["sphere"]}"\n\n'
+                        f'[[items]]\ninput = "{inputs["box"]}"\ndots = "texel"\n')
+    out = tmp_path / "out"
+    code, _, err = run_cli(capsys, "batch", manifest, "-o", out, *SIZE, "--format", "svg")
+    assert code == 3 and "--dots texel cannot be written as SVG" in err
+    assert (out / "sphere.svg").exists() and not (out / "box.svg").exists()
+    statuses = [e["status"] for e in report(out)["items"]]
+    assert statuses == ["ok", "failed"]
+
+
 # -- manifests ---------------------------------------------------------------------------------
 
 def test_a_toml_manifest_gives_items_their_own_options_and_names(capsys, tmp_path, inputs):
@@ -272,14 +302,14 @@ def test_a_folder_is_searched_and_names_keep_their_place(capsys, tmp_path, input
 # -- what stops a batch before it starts ---------------------------------------------------------
 
 @pytest.mark.parametrize("args, message", [
-    (["--format", "svg"], "SVG output is not available"),
-    (["--format", "jpg"], "--format must be one of png, tif, svg"),
+    (["--format", "svg", "--dots", "texel"], "--dots texel cannot be written as SVG"),
+    (["--format", "jpg"], "--format must be one of png, tif, svg, pdf"),
     (["--gamma", "abc"], "--gamma must be a number"),
     (["--style", "nonesuch"], "unknown style"),
     (["--workers", "0"], "--workers must be between"),
     (["--gpus-per-worker", "1"], "--gpus-per-worker applies to --ray"),
     (["--range", "9:1"], "LO < HI"),
-], ids=["svg", "jpg", "gamma", "style", "workers", "gpus", "range"])
+], ids=["svg-texel", "jpg", "gamma", "style", "workers", "gpus", "range"])
 def test_bad_flags_stop_the_batch_before_it_starts(capsys, tmp_path, inputs, args, message):
     out = tmp_path / "out"
     code, stdout, err = run_cli(capsys, "batch", inputs["box"], "-o", out, *args)

@@ -488,7 +488,8 @@ nothing to draw, OUTDIR cannot be written, no OpenGL driver, Ray missing or out 
               metavar="OUTDIR",
               help="folder for the drawings (made if missing) and batch.json, the report")
 @click.option("--format", "output_format", default="png", show_default=True,
-              metavar="png|tif|svg", help="the drawings' file format")
+              metavar="png|tif|svg|pdf",
+              help="the drawings' file format (svg, pdf: the dots as circles, as render writes them)")
 @click.option("--style", "style_name", default=None, metavar="NAME|FILE",
               help=f"preset ({', '.join(preset_names())}) or a .toml/.json style file "
                    "[default: stipple]")

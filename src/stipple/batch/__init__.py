@@ -98,8 +98,8 @@ def batch(inputs: Iterable[Any], outdir: str | os.PathLike, style: Any = None, *
 
     ``style`` and the keyword overrides (Style, Camera and VolumeOptions fields, and the
     raw-volume keys ``shape``, ``dtype``, ``endian``, ``spacing``, ``series``) are the
-    defaults of every item; a manifest's own values win over them. ``format`` is ``png`` or
-    ``tif``; ``workers`` local processes draw (or, with ``ray``, a
+    defaults of every item; a manifest's own values win over them. ``format`` is ``png``,
+    ``tif``, ``svg`` or ``pdf`` (vector drawings, as ``stipple render -o x.svg`` writes); ``workers`` local processes draw (or, with ``ray``, a
     ``stipple.cluster.RayOptions``, actors on a Ray cluster); ``resume`` passes over items
     whose output exists and is newer than the input. Raises ``BatchNotStarted`` where the
     batch cannot start; a bad item is only reported (``report.exit_code`` is 3 then)."""
@@ -116,7 +116,7 @@ def batch(inputs: Iterable[Any], outdir: str | os.PathLike, style: Any = None, *
         shared = SharedOptions(style, parse_dpi(dpi), budget,
                                {k: v for k, v in overrides.items() if v is not None and v != ()},
                                loading)
-        check_shared(shared)
+        check_shared(shared, suffix)
         with progress_for(progress) as shown:
             items = gather_items([Path(p) for p in inputs], raw=loading.get("shape") is not None,
                                  warn=shown.warn)

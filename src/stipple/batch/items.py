@@ -39,7 +39,7 @@ ITEM_KEYS = ("input", "output", "style", "dpi") + VOLUME_LOADING
 # a manifest's spelling of a field where it differs from the field's name (as the flag)
 KEY_ALIASES = {"range": "ranges"}
 # suffixes a manifest may give an output name, choosing its format
-OUTPUT_SUFFIXES = (".png", ".tif", ".tiff", ".svg")
+OUTPUT_SUFFIXES = (".png", ".tif", ".tiff", ".svg", ".pdf")
 
 
 @dataclass(frozen=True)

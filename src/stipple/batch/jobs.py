@@ -26,15 +26,17 @@ from ..style import Style
 from .items import VOLUME_LOADING, BatchItem
 
 # --format -> the suffix of its files
-FORMATS = {"png": ".png", "tif": ".tif", "svg": ".svg"}
-# file suffix -> how an item is drawn for it ("image": a StippleImage, whose save/encode
-# choose PNG or TIFF by the suffix); a vector writer adds its entry here
-DRAWINGS = {".png": "image", ".tif": "image", ".tiff": "image"}
+FORMATS = {"png": ".png", "tif": ".tif", "svg": ".svg", "pdf": ".pdf"}
+# file suffix -> how an item is drawn for it: "image", a StippleImage (its encode chooses PNG
+# or TIFF by the suffix); "vector", a VectorDrawing (its save chooses SVG or PDF), as
+# `stipple render -o x.svg` draws it
+DRAWINGS = {".png": "image", ".tif": "image", ".tiff": "image", ".svg": "vector",
+            ".pdf": "vector"}
 MESH_ONLY = ("flat", "shading")
 
 
 def check_format(fmt: str) -> str:
-    """The suffix of ``--format``'s files; SVG until its writer is there is a usage error."""
+    """The suffix of ``--format``'s files."""
     if fmt not in FORMATS:
         raise UsageError(f"--format must be one of {', '.join(FORMATS)}, got {fmt!r}")
     suffix = FORMATS[fmt]
@@ -44,10 +46,21 @@ def check_format(fmt: str) -> str:
 
 def check_suffix(suffix: str, what: str) -> None:
     if suffix.lower() not in DRAWINGS:
-        if suffix.lower() == ".svg":
-            raise UsageError(f"{what}: SVG output is not available in this version of stipple "
-                             "yet (use png or tif)")
-        raise UsageError(f"{what}: unknown output format {suffix!r} (use png or tif)")
+        raise UsageError(f"{what}: unknown output format {suffix!r} (use png, tif, svg or pdf)")
+
+
+def is_vector(output: str) -> bool:
+    """Whether ``output`` (a file name) is a vector drawing (SVG, PDF)."""
+    return DRAWINGS.get(PurePosixPath(output).suffix.lower()) == "vector"
+
+
+def checked_for_output(job: "Job") -> "Job":
+    """``job``, or a UsageError where its style has no dots its vector output could hold."""
+    if is_vector(job.output):
+        from ..vector import check_vector_style
+
+        check_vector_style(job.style)
+    return job
 
 
 @dataclass(frozen=True)
@@ -142,8 +155,8 @@ def make_job(index: int, item: BatchItem, output: str, shared: SharedOptions) ->
         merged = {k: v for k, v in shared.overrides.items() if k not in volume_keys}
         merged.update(own)
         style, camera = resolve(style_name, None, **merged)
-        return Job(index, str(item.input), output, "mesh", style, camera, dpi,
-                   max_memory=shared.max_memory)
+        return checked_for_output(Job(index, str(item.input), output, "mesh", style, camera,
+                                      dpi, max_memory=shared.max_memory))
     for key in MESH_ONLY:
         if key in own:
             raise UsageError(f"{key} applies to meshes; {item.input} is a volume")
@@ -153,16 +166,17 @@ def make_job(index: int, item: BatchItem, output: str, shared: SharedOptions) ->
     options = VolumeOptions().replace(**volume_changes)
     style, camera = resolve(style_name, Camera(up="z"), **rest)
     loading = volume_loading({**shared.loading, **own_loading})
-    return Job(index, str(item.input), output, "volume", style, camera, dpi, options, loading,
-               shared.max_memory)
+    return checked_for_output(Job(index, str(item.input), output, "volume", style, camera, dpi,
+                                  options, loading, shared.max_memory))
 
 
-def check_shared(shared: SharedOptions) -> None:
-    """Raise for flags that no item could be drawn with (before any is drawn)."""
+def check_shared(shared: SharedOptions, suffix: str = ".png") -> None:
+    """Raise for flags that no item could be drawn with into ``suffix`` files (before any is
+    drawn)."""
     mesh = BatchItem(Path("check.ply"), "check", "mesh")
     volume = BatchItem(Path("check.nrrd"), "check", "volume")
-    make_job(0, mesh, "check.png", shared)
-    make_job(0, volume, "check.png", shared)
+    make_job(0, mesh, "check" + suffix, shared)
+    make_job(0, volume, "check" + suffix, shared)
 
 
 # -- where it is drawn ---------------------------------------------------------------------------
@@ -173,15 +187,17 @@ def worker_name() -> str:
 
 def _draw(job: Job, path: Path):
     """The item's drawing, by the calls `stipple render` / `stipple volume` make."""
+    vector = is_vector(job.output)
     if job.kind == "mesh":
         from ..render import render
 
         return render(path, job.style, job.camera, dpi=job.dpi, progress=False,
-                      max_memory=job.max_memory)
+                      max_memory=job.max_memory, vector=vector)
     from ..volume import render_volume
 
     return render_volume(path, job.style, job.camera, dpi=job.dpi, options=job.volume_options,
-                         progress=False, max_memory=job.max_memory, **job.loading)
+                         progress=False, max_memory=job.max_memory, vector=vector,
+                         **job.loading)
 
 
 def file_bytes(drawing: Any, name: str, dpi: float | None) -> bytes:
@@ -192,7 +208,7 @@ def file_bytes(drawing: Any, name: str, dpi: float | None) -> bytes:
         return encode(name, dpi)
     with tempfile.TemporaryDirectory(prefix="stipple-") as folder:
         path = Path(folder) / PurePosixPath(name).name
-        drawing.save(path)
+        drawing.save(path, dpi=dpi)
         return path.read_bytes()
 
 
