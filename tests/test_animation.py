@@ -449,20 +449,29 @@ def test_coherence_falls_when_the_reprojection_is_wrong():
     assert right >= 0.85 and abs(wrong - chance) < 0.05
 
 
-def test_flicker_is_zero_for_a_still_and_low_for_dots_fixed_to_a_slow_turn():
-    """Dots that stay on the surface hardly change the blurred picture under a small turn;
-    a pattern drawn afresh each frame (TV static of the same shade) changes it everywhere."""
+# Flicker under a 0.2 degree turn, at most this share of TV static's. The paper's texel dots
+# change only where the rasterisation of a moving cell does; round dots move as discs and a few
+# per cent of them come or go (the thinning decides near-ties anew as the tiles, fixed to the
+# screen, pass under them): about 0.65 of static's, measured on llvmpipe.
+TURN_FLICKER = {"default": 0.75, "texel": 0.5}
+
+
+@pytest.mark.parametrize("dots", DOT_STYLES)
+def test_flicker_is_zero_for_a_still_and_low_for_dots_fixed_to_a_slow_turn(dots):
+    """Dots that stay on the surface change the blurred picture far less under a small turn
+    than a pattern drawn afresh each frame (TV static of the same shade), which changes it
+    everywhere."""
     from stipple.metrics import flicker
 
-    (a, b), _, _ = _turned_pair(sphere_mesh(5), turn=0.2)
+    (a, b), _, _ = _turned_pair(sphere_mesh(5), turn=0.2, **DOT_STYLES[dots])
     assert flicker([a, a, a]) == 0.0
     (shade_a, shade_b), _, _ = _turned_pair(sphere_mesh(5), turn=0.2, tone="plain")
     rng = np.random.default_rng(1)
     static = [np.where(rng.random(s.shape) * 255 < s, 255, 0).astype(np.uint8)
               for s in (shade_a, shade_b)]
-    print(f"\n0.2 degree turn, flicker: dots {flicker([a, b]):.4f}, static "
+    print(f"\n0.2 degree turn, flicker: {dots} dots {flicker([a, b]):.4f}, static "
           f"{flicker(static):.4f}")
-    assert flicker([a, b]) < 0.5 * flicker(static)
+    assert flicker([a, b]) < TURN_FLICKER[dots] * flicker(static)
 
 
 # -- safe output and bad input -----------------------------------------------------------------

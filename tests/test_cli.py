@@ -355,7 +355,7 @@ def test_the_same_command_in_two_fresh_processes_writes_identical_bytes(tmp_path
         out = tmp_path / f"{run}.png"
         result = subprocess.run([sys.executable, "-m", "stipple", *args, "-o", str(out),
                                  "--size", "160x120", "--seed", "7"], capture_output=True,
-                                text=True, env=env, timeout=120)
+                                text=True, env=env, timeout=600)  # seed 7's set made once
         assert result.returncode == 0, result.stderr
         outputs.append(out.read_bytes())
     assert outputs[0] == outputs[1]

@@ -31,7 +31,7 @@ TILTS = np.array([0.12, 0.25, 0.5, 0.75, 1.0])
 LAMBDAS = np.geomspace(0.01, 6.0, 32)
 SIZES = (2.0, 3.0, 4.0, 6.0, 9.0, 14.0)  # dot diameters measured; larger ones use the last
 ZOOMS = (1.0, 2 ** 0.25, 2 ** 0.5, 2 ** 0.75)  # an octave of scale: every level phase
-VERSION = 6  # bumped with any change to the dot passes that changes the ink they draw
+VERSION = 7  # bumped with any change to the dot passes that changes the ink they draw
 
 
 def poisson_table() -> np.ndarray:
@@ -93,7 +93,7 @@ def measure_ink(kind: str, seed: int, dot_pixels: float, *, size: int | None = N
                     # bounding sphere, which would put every tilt beyond the cells' range)
                     reference = frame(camera.replace(zoom=fill), renderer.centre,
                                       renderer.radius)
-                    renderer.dot_cell = dot_cell(reference, renderer.radius,
+                    renderer.dot_cell = dot_cell(reference, renderer.centre, renderer.radius,
                                                  renderer.render_size[1], renderer.dot_pixels)
                     renderer.dot_table = constant_table(float(lam))
                     renderer.draw()

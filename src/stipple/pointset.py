@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import heapq
 import os
+import sys
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -245,6 +246,9 @@ def point_set(kind: str, seed: int) -> tuple[np.ndarray, np.ndarray]:
                 return load(path)
         except (OSError, ValueError, KeyError):
             pass
+    if sys.stderr.isatty() and kind == "blue":
+        print(f"stipple: making blue point set {seed} (about a minute, once; then cached in "
+              f"{cache_folder()})", file=sys.stderr)
     points, ranks = generate(kind, seed)
     try:
         cached.parent.mkdir(parents=True, exist_ok=True)

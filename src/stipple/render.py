@@ -132,7 +132,8 @@ def check_round_dot_modes(style: Style) -> None:
 ZOOM_IN_ROOM = 2.0  # the default framing's finest cells still suit views this much closer
 
 
-def dot_cell(framing, radius: float, height: int, dot_pixels: float) -> float:
+def dot_cell(framing, centre: np.ndarray, radius: float, height: int,
+             dot_pixels: float) -> float:
     """The object units of the point set's finest cells (level 0, shaders/lib/dots.glsl) for
     the default ``framing`` and dots ``dot_pixels`` wide: the power of two (over the set's
     CELLS) at or below the finest spacing the search draws (FINEST_CELL_PIXELS, or
@@ -145,7 +146,9 @@ def dot_cell(framing, radius: float, height: int, dot_pixels: float) -> float:
     from .pointset import CELLS
 
     base, per_depth = pixel_world(framing.projection, height)
-    nearest = max(-framing.model_view[2, 3] - radius, framing.near)
+    # the depth of the bounding sphere's centre, whichever way the view turns
+    depth = -(framing.model_view @ np.append(np.asarray(centre, dtype=np.float64), 1.0))[2]
+    nearest = max(depth - radius, framing.near)
     spacing = max(FINEST_CELL_PIXELS, DENSEST_SPACING * dot_pixels)
     world = (base + per_depth * nearest) * spacing / ZOOM_IN_ROOM
     return float(2.0 ** np.floor(np.log2(world * CELLS)) / CELLS)
@@ -211,7 +214,7 @@ class Renderer(abc.ABC):
             # for the same object in every picture, and as set_camera moves the view the same
             # points stay (screen scaling) or every dot stays (object scaling).
             reference = frame(camera.replace(zoom=1.0), self.centre, self.radius)
-            self.dot_cell = dot_cell(reference, self.radius, self.render_size[1],
+            self.dot_cell = dot_cell(reference, self.centre, self.radius, self.render_size[1],
                                      dot_pixels_for(style, self.dpi) * self.scale)
         # texel dots of one size on the page (--dots texel --dot-scaling screen)
         self.screen_texels = (style.dots == "texel" and style.dot_scaling == "screen"
