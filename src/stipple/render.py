@@ -12,7 +12,6 @@ passes.
 from __future__ import annotations
 
 import abc
-import os
 from functools import cached_property
 from typing import Any, Callable, NamedTuple, Protocol
 
@@ -130,9 +129,9 @@ class Renderer(abc.ABC):
     bounding sphere; everything after the G-buffer (silhouettes, anti-aliasing resolve,
     read-back) is shared, so both kinds of scene get the same look. ``set_camera`` and
     ``set_light`` change the view between draws; what depends on the view (the framing, the
-    screen boxes the post passes are scissored to, a surface's triangle order) is redone on the
-    next draw, and only when the view has changed. A renderer is a context manager: leaving the
-    ``with`` block releases its GPU objects.
+    screen boxes the post passes are scissored to, the order a surface's cells are drawn in)
+    is redone on the next draw, and only when the view has changed; nothing is uploaded again.
+    A renderer is a context manager: leaving the ``with`` block releases its GPU objects.
     """
 
     def __init__(self, style: Style, camera: Camera, centre: np.ndarray, radius: float,
@@ -341,7 +340,7 @@ class SurfaceRenderer(Renderer):
             mesh = load_mesh(mesh, flat=True)
         super().__init__(style, camera, mesh.centre, mesh.radius, dpi)
         self.mesh = mesh
-        self.surface = SurfacePass(self.ctx, mesh, style, self.framing.model_view)
+        self.surface = SurfacePass(self.ctx, mesh, style)
 
     def scene_pass(self):
         return self.surface
@@ -409,7 +408,5 @@ def render(mesh: Any, style: Style | str | None = None, camera: Camera | None = 
     style, camera = resolve(style, camera, **overrides)
     check_dpi(dpi)
     with progress_for(progress) as shown:
-        with shown.task(f"loading {mesh}" if isinstance(mesh, (str, os.PathLike))
-                        else "preparing the mesh"):
-            data = load_mesh(mesh, max_memory=max_memory)
+        data = load_mesh(mesh, max_memory=max_memory, progress=shown)
         return draw(MeshScene(data), style, camera, dpi, progress=shown)

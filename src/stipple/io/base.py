@@ -8,7 +8,7 @@ each other or the dispatch that picks them (``stipple.io.formats``).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -49,17 +49,31 @@ class Volume:
 
 
 @dataclass(frozen=True)
+class MeshArrays:
+    """A triangle mesh as a reader of its own (binary PLY, binary STL) returns it: the file's
+    vertices (float32 or float64, (V, 3)) and triangles ((F, 3) integers), and its vertex
+    normals where it has them."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    normals: np.ndarray | None = None
+    source: str = ""
+
+
+@dataclass(frozen=True)
 class ReadOptions:
     """What the caller says about a file beyond its path: a raw file's grid (``shape`` x, y, z,
     ``dtype``, ``endian``), the DICOM ``series`` to draw, and ``max_memory``, the bytes a read
     (and the render after it) may take, checked against what the header announces before
-    anything is allocated (``stipple.limits``)."""
+    anything is allocated (``stipple.limits``); ``progress``, where given, is told
+    ``progress(done, total)`` as a reader that can say how far it is goes (bytes read)."""
 
     shape: Any = None
     dtype: Any = None
     endian: str = "little"
     series: str | None = None
     max_memory: int | None = None
+    progress: Callable[[float, float], None] | None = None
 
 
 def one_line(exc: BaseException) -> str:

@@ -14,13 +14,14 @@ import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
 from ..errors import InputError
-from . import formats
-from .base import ReadOptions
+from ..progress import Progress
+from . import formats, mesh_arrays
+from .base import MeshArrays, ReadOptions
 from .mesh_headers import check_mesh_file
 
 MESH_SUFFIXES = formats.extensions("mesh")
@@ -46,36 +47,64 @@ def _trimesh():
     return trimesh
 
 
-def load_mesh(source: Any, *, flat: bool = False, max_memory: Any = None) -> MeshData:
+def load_mesh(source: Any, *, flat: bool = False, max_memory: Any = None,
+              progress: Progress | None = None) -> MeshData:
     """A path, a ``trimesh.Trimesh`` / ``trimesh.Scene``, a ``(vertices, faces)`` pair, or a
     ``MeshData`` (returned as it is unless ``flat`` asks for face normals).
 
     A file whose header announces more than the file or memory holds is refused before it is
-    read (``stipple.limits``; ``max_memory``, e.g. ``"4G"``, replaces the memory budget)."""
+    read (``stipple.limits``; ``max_memory``, e.g. ``"4G"``, replaces the memory budget).
+    ``progress`` (a ``stipple.progress.Progress``), where given, shows the read (in bytes,
+    for binary PLY and STL) and the preparation.
+    """
     if isinstance(source, MeshData):
         return source if not flat else _flatten(source)
-    trimesh = _trimesh()
+    if isinstance(source, (tuple, list)) and len(source) == 2:
+        with _task(progress, "preparing the mesh") as task:
+            return mesh_from_arrays(source[0], source[1], flat=flat, progress=task)
     if isinstance(source, (str, os.PathLike)):
-        mesh = _read(Path(source), max_memory)
+        with _task(progress, f"loading {source}") as task:
+            loaded = _read(Path(source), max_memory, task)
         where = str(source)
-    elif isinstance(source, trimesh.Scene):
-        mesh = _concatenate_scene(source, "scene")
-        where = "scene"
-    elif isinstance(source, trimesh.Trimesh):
-        mesh, where = source, "mesh"
-    elif isinstance(source, (tuple, list)) and len(source) == 2:
-        return mesh_from_arrays(source[0], source[1], flat=flat)
     else:
-        raise InputError(f"cannot render {type(source).__name__}: give a mesh file path, a "
-                         "trimesh.Trimesh or (vertices, faces) arrays")
-    return _to_mesh_data(np.asarray(mesh.vertices), np.asarray(mesh.faces), where, flat,
-                         source_mesh=mesh)
+        trimesh = _trimesh()
+        if isinstance(source, trimesh.Scene):
+            loaded, where = _concatenate_scene(source, "scene"), "scene"
+        elif isinstance(source, trimesh.Trimesh):
+            loaded, where = source, "mesh"
+        else:
+            raise InputError(f"cannot render {type(source).__name__}: give a mesh file path, a "
+                             "trimesh.Trimesh or (vertices, faces) arrays")
+    if isinstance(loaded, MeshArrays):
+        vertices, faces, normals = loaded.vertices, loaded.faces, loaded.normals
+    else:
+        vertices, faces = np.asarray(loaded.vertices), np.asarray(loaded.faces)
+        normals = _file_normals(loaded)
+    del loaded
+    with _task(progress, "preparing the mesh") as task:
+        return prepare_mesh(vertices, faces, where, flat, normals=normals, progress=task)
+
+
+@contextmanager
+def _task(progress: Progress | None, description: str):
+    """A line of ``progress`` for one step (its ``update(done, total)`` the callback), or None
+    without a display."""
+    if progress is None or not progress.enabled:
+        yield None
+        return
+    with progress.task(description) as task:
+        yield task.update
 
 
 def mesh_from_arrays(vertices: Any, faces: Any, *, flat: bool = False,
-                     source: str = "arrays") -> MeshData:
+                     source: str = "arrays",
+                     progress: Callable[[float, float], None] | None = None) -> MeshData:
+    """float32 (or float64) vertices and integer faces; float32 vertices and 32-bit faces are
+    used without a copy of their own."""
     try:
-        vertices = np.asarray(vertices, dtype=np.float64)
+        vertices = np.asarray(vertices)
+        if vertices.dtype.kind not in "f":
+            vertices = vertices.astype(np.float64)
         faces = np.asarray(faces)
     except (TypeError, ValueError) as exc:
         raise InputError(f"{source}: vertices and faces must be numeric arrays ({exc})") from None
@@ -86,10 +115,13 @@ def mesh_from_arrays(vertices: Any, faces: Any, *, flat: bool = False,
                          f"got {faces.shape} {faces.dtype}")
     if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
         raise InputError(f"{source}: a face refers to a vertex that does not exist")
-    return _to_mesh_data(vertices, faces, source, flat)
+    return prepare_mesh(vertices, faces, source, flat, progress=progress)
 
 
-def _read(path: Path, max_memory: Any = None):
+def _read(path: Path, max_memory: Any = None,
+          progress: Callable[[float, float], None] | None = None):
+    """A trimesh.Trimesh, or the ``MeshArrays`` of a format stipple reads itself. A reader of
+    its own returns None for files it leaves to trimesh (ASCII PLY, polygons)."""
     if not path.exists():
         raise InputError(f"file not found: {path}")
     if path.is_dir():
@@ -98,7 +130,9 @@ def _read(path: Path, max_memory: Any = None):
     if reader is None:
         raise InputError(f"unknown mesh format {path.suffix.lower() or '(no suffix)'!r} for "
                          f"{path} (known: {' '.join(s[1:] for s in MESH_SUFFIXES)})")
-    return reader.load()(path, ReadOptions(max_memory=max_memory))
+    options = ReadOptions(max_memory=max_memory, progress=progress)
+    loaded = reader.load()(path, options)
+    return loaded if loaded is not None else read_mesh_file(path, options)
 
 
 def read_mesh_file(path: Path, options: ReadOptions = ReadOptions()):
@@ -147,51 +181,72 @@ def _concatenate_scene(scene, where: str):
     return trimesh.util.concatenate(meshes)
 
 
-def _to_mesh_data(vertices: np.ndarray, faces: np.ndarray, where: str, flat: bool,
-                  source_mesh=None) -> MeshData:
+def prepare_mesh(vertices: np.ndarray, faces: np.ndarray, where: str, flat: bool = False,
+                 normals: np.ndarray | None = None,
+                 progress: Callable[[float, float], None] | None = None) -> MeshData:
+    """Check the arrays and make them ready to draw (``stipple.io.mesh_arrays``): positions in
+    the unit cube and unit normals in float32 (the file's own ``normals`` where it has them,
+    else angle-weighted smooth normals over merged corners), uint32 indices, the bounding
+    sphere. Every pass goes a chunk at a time: no float64 copy of the mesh is made."""
     if len(vertices) == 0 or len(faces) == 0:
         raise InputError(f"{where}: the mesh is empty (no triangles)")
-    if not np.isfinite(vertices).all():
-        bad = int((~np.isfinite(vertices)).any(axis=1).sum())
-        raise InputError(f"{where}: {bad} vertices have NaN or infinite coordinates")
     if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.ndim != 2 or faces.shape[1] != 3:
         raise InputError(f"{where}: not a triangle mesh in 3D (vertices {vertices.shape}, "
                          f"faces {faces.shape}): corrupt file?")
+    bad = mesh_arrays.all_finite(vertices)
+    if bad:
+        raise InputError(f"{where}: {bad} vertices have NaN or infinite coordinates")
     if faces.dtype.kind not in "iu" or faces.min() < 0 or faces.max() >= len(vertices):
         raise InputError(f"{where}: a face refers to a vertex that does not exist (corrupt "
                          "file?)")
-    used = vertices[np.unique(faces)]
-    lo, hi = used.min(axis=0), used.max(axis=0)
+    report = _stages(progress)
+    used = mesh_arrays.referenced(faces, len(vertices))
+    lo, hi = mesh_arrays.bounds(vertices, used)
     with np.errstate(over="ignore", invalid="ignore"):
         extent = float((hi - lo).max())
     if not math.isfinite(extent) or extent > float(np.finfo(np.float32).max):
+        largest = float(max(np.abs(lo).max(), np.abs(hi).max()))
         raise InputError(f"{where}: vertex coordinates span more than a float can hold "
-                         f"({float(np.abs(used).max()):.3g}): corrupt file?")
+                         f"({largest:.3g}): corrupt file?")
     if not extent > 0:
         raise InputError(f"{where}: the mesh is degenerate (all its vertices are one point)")
-
-    trimesh = _trimesh()
-    # Merging duplicate corners (STL stores every triangle on its own) gives smooth normals;
-    # trimesh keeps normals a file provides and computes angle-weighted ones otherwise.
-    mesh = source_mesh if source_mesh is not None else trimesh.Trimesh(vertices, faces,
-                                                                       process=False)
-    with warnings.catch_warnings(), _quiet_logger("trimesh"), np.errstate(all="ignore"):
-        # trimesh's merging casts and divides; on odd but finite data that only warns
-        warnings.simplefilter("ignore")
-        mesh = trimesh.Trimesh(mesh.vertices, mesh.faces, process=True, validate=False,
-                               vertex_normals=_file_normals(mesh))
-        areas = mesh.area_faces
-        normals = np.asarray(mesh.vertex_normals, dtype=np.float64)
-        face_normals = np.asarray(mesh.face_normals) if flat else None
-    if not len(mesh.faces) or not (areas > 0).any():
+    if normals is not None and (normals.shape != vertices.shape
+                                or mesh_arrays.all_finite(normals)):
+        normals = None  # normals the file gets wrong: computed instead
+    indices = mesh_arrays.as_indices(faces)
+    if used.all():
+        positions = mesh_arrays.to_unit_cube(vertices, lo, extent)
+    else:  # vertices no triangle uses are left out
+        positions = mesh_arrays.to_unit_cube(vertices, lo, extent, used)
+        indices = mesh_arrays.compact(indices, used)
+        if normals is not None:
+            normals = normals[used]
+    del used
+    report(0.1)
+    if normals is not None:
+        normals = mesh_arrays.normalise(np.array(normals, dtype=np.float32))
+        has_area = mesh_arrays.has_area(positions, indices)
+    else:
+        # corners stored once per triangle (STL) are joined, so normals are smooth across them
+        merged = mesh_arrays.merge_duplicates(positions, indices)
+        if merged is not None:
+            positions, indices = merged
+        report(0.3)
+        normals, has_area = mesh_arrays.smooth_normals(
+            positions, indices, report=lambda done: report(0.3 + 0.6 * done))
+    if not has_area:
         raise InputError(f"{where}: the mesh is degenerate (its triangles have no area)")
-    unit_positions = (np.asarray(mesh.vertices) - lo) / extent
-    normals = np.where(np.isfinite(normals), normals, 0.0)
-    indices = np.asarray(mesh.faces, dtype=np.uint32)
-    centre, radius = _bounding_sphere(unit_positions)
-    data = MeshData(unit_positions.astype(np.float32), _unit(normals), indices, centre, radius,
-                    extent, where)
-    return _flatten(data, face_normals) if flat else data
+    centre, radius = mesh_arrays.bounding_sphere(positions)
+    report(1.0)
+    data = MeshData(positions, normals, indices, centre, radius, extent, where)
+    return _flatten(data) if flat else data
+
+
+def _stages(progress: Callable[[float, float], None] | None) -> Callable[[float], None]:
+    """``progress`` as a function of the fraction done (a no-op without one)."""
+    if progress is None:
+        return lambda done: None
+    return lambda done: progress(done, 1.0)
 
 
 def _file_normals(mesh):
@@ -203,25 +258,10 @@ def _file_normals(mesh):
     return None
 
 
-def _unit(vectors: np.ndarray) -> np.ndarray:
-    length = np.linalg.norm(vectors, axis=1, keepdims=True)
-    return (vectors / np.where(length > 0, length, 1.0)).astype(np.float32)
-
-
-def _bounding_sphere(points: np.ndarray) -> tuple[np.ndarray, float]:
-    """A tight sphere about the box centre: tighter than half the box diagonal, and stable."""
-    centre = (points.min(axis=0) + points.max(axis=0)) / 2
-    radius = float(np.sqrt(((points - centre) ** 2).sum(axis=1).max()))
-    return centre.astype(np.float64), max(radius, 1e-6)
-
-
-def _flatten(data: MeshData, face_normals: np.ndarray | None = None) -> MeshData:
+def _flatten(data: MeshData) -> MeshData:
     """Split every triangle's corners so each carries its face's normal (flat shading)."""
     corners = data.positions[data.indices.reshape(-1)]
-    if face_normals is None:
-        tri = corners.reshape(-1, 3, 3).astype(np.float64)
-        face_normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    normals = np.repeat(_unit(np.asarray(face_normals, dtype=np.float64)), 3, axis=0)
+    normals = np.repeat(mesh_arrays.face_normals(data.positions, data.indices), 3, axis=0)
     indices = np.arange(len(corners), dtype=np.uint32).reshape(-1, 3)
     return MeshData(corners, normals, indices, data.centre, data.radius, data.scale, data.source)
 

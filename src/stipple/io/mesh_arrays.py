@@ -1,0 +1,278 @@
+"""Mesh arrays made ready to draw in float32 and uint32, in passes over bounded chunks.
+
+A scan of tens of millions of triangles is worth its raw arrays a few times over in memory at
+most: nothing here makes a float64 copy of the vertices or a per-triangle array of floats for
+the whole mesh. Every pass walks ``CHUNK`` rows at a time, so the temporaries are a few tens of
+megabytes whatever the mesh's size, and what is kept is float32 positions and normals and
+uint32 indices, as the GPU takes them.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable, Iterator
+
+import numpy as np
+
+# Rows (vertices or triangles) per step of a chunked pass: small enough that a step's dozens
+# of temporaries stay in the CPU's cache (twice as fast as steps of a million rows).
+CHUNK = 1 << 16
+# Corner angles below this (radians) mark a degenerate triangle, which weighs nothing in a
+# smooth normal (as trimesh's angle-weighted normals do).
+DEGENERATE_ANGLE = 1e-8
+
+Report = Callable[[float], None] | None  # told the fraction of a pass done
+
+
+def spans(count: int, size: int = CHUNK) -> Iterator[slice]:
+    for start in range(0, count, size):
+        yield slice(start, min(start + size, count))
+
+
+def all_finite(vertices: np.ndarray) -> int:
+    """How many vertices have a NaN or infinite coordinate."""
+    bad = 0
+    for rows in spans(len(vertices)):
+        part = vertices[rows]
+        if part.dtype.kind == "f":
+            bad += int((~np.isfinite(part)).any(axis=1).sum())
+    return bad
+
+
+def referenced(indices: np.ndarray, vertex_count: int) -> np.ndarray:
+    """A mask of the vertices some triangle uses (a scatter, not a sort)."""
+    used = np.zeros(vertex_count, dtype=bool)
+    for rows in spans(len(indices)):
+        used[indices[rows].ravel()] = True
+    return used
+
+
+def bounds(vertices: np.ndarray, used: np.ndarray | None = None) -> tuple[np.ndarray,
+                                                                           np.ndarray]:
+    """The box (float64 low and high corners) around the vertices ``used`` marks."""
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for rows in spans(len(vertices)):
+        part = vertices[rows]
+        where = True if used is None else used[rows, None]
+        with np.errstate(invalid="ignore"):
+            lo = np.minimum(lo, part.min(axis=0, where=where, initial=np.inf))
+            hi = np.maximum(hi, part.max(axis=0, where=where, initial=-np.inf))
+    return lo.astype(np.float64), hi.astype(np.float64)
+
+
+def to_unit_cube(vertices: np.ndarray, lo: np.ndarray, extent: float,
+                 used: np.ndarray | None = None) -> np.ndarray:
+    """float32 positions ``(v - lo) / extent``, computed in the input's precision a chunk at a
+    time (float64 input keeps its precision up to the subtraction); ``used`` keeps only those
+    vertices."""
+    count = len(vertices) if used is None else int(used.sum())
+    out = np.empty((count, 3), dtype=np.float32)
+    at = 0
+    precision = np.float64 if vertices.dtype.itemsize > 4 else np.float32
+    for rows in spans(len(vertices)):
+        part = vertices[rows]
+        if used is not None:
+            part = part[used[rows]]
+        part = part.astype(precision, copy=True)
+        part -= lo.astype(precision)
+        part /= precision(extent)
+        out[at:at + len(part)] = part
+        at += len(part)
+    return out
+
+
+def compact(indices: np.ndarray, used: np.ndarray) -> np.ndarray:
+    """``indices`` renumbered for the vertices ``used`` keeps, as uint32."""
+    new_index = np.cumsum(used, dtype=np.int64).astype(np.uint32) - np.uint32(1)
+    out = np.empty(indices.shape, dtype=np.uint32)
+    for rows in spans(len(indices)):
+        out[rows] = new_index[indices[rows]]
+    return out
+
+
+def as_indices(faces: np.ndarray) -> np.ndarray:
+    """Faces as C-contiguous uint32 without a copy where they already are 32-bit and
+    non-negative (the caller has checked the range)."""
+    if faces.dtype in (np.uint32, np.int32) and faces.flags.c_contiguous:
+        return faces.view(np.uint32)
+    out = np.empty(faces.shape, dtype=np.uint32)
+    for rows in spans(len(faces)):
+        out[rows] = faces[rows]
+    return out
+
+
+def _keys(positions: np.ndarray) -> np.ndarray:
+    """A 64-bit key per position from its float32 bits, -0.0 read as 0.0 (equal positions,
+    equal keys)."""
+    bits = np.ascontiguousarray(positions, dtype=np.float32).view(np.uint32)
+    keys = np.empty(len(positions), dtype=np.uint64)
+    for rows in spans(len(positions)):
+        part = np.where(bits[rows] == 0x80000000, np.uint32(0), bits[rows])
+        key = part[:, 0].astype(np.uint64) << np.uint64(32)
+        key |= part[:, 1]
+        key ^= part[:, 2].astype(np.uint64) * np.uint64(0x9E3779B97F4A7C15)
+        keys[rows] = key
+    return keys
+
+
+def merge_duplicates(positions: np.ndarray, indices: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray] | None:
+    """Vertices at exactly the same position joined into one (an STL file stores every
+    triangle's corners on their own; smooth normals need them shared). Returns the merged
+    positions, in the order of their first use, and the renumbered indices; None where no two
+    vertices coincide.
+
+    Positions are sorted by a 64-bit key of their float32 bits and neighbours compared, so a
+    mesh with nothing to merge costs one sort of its vertex count."""
+    if len(positions) < 2:
+        return None
+    keys = _keys(positions)
+    order = np.argsort(keys)
+    sorted_keys = keys[order]
+    del keys
+    same = sorted_keys[1:] == sorted_keys[:-1]
+    del sorted_keys
+    pairs = np.flatnonzero(same)
+    # equal keys are equal positions unless 64 bits collide: compare the positions themselves
+    for rows in spans(len(pairs)):
+        at = pairs[rows]
+        same[at] = (positions[order[at]] == positions[order[at + 1]]).all(axis=1)
+    del pairs
+    if not same.any():
+        return None
+    first = np.empty(len(positions), dtype=bool)
+    first[0] = True
+    np.logical_not(same, out=first[1:])
+    del same
+    group = np.cumsum(first, dtype=np.int64 if len(first) >= 1 << 31 else np.int32)
+    group -= 1
+    new_index = np.empty(len(positions), dtype=np.uint32)
+    new_index[order] = group
+    del group
+    keep = order[first]
+    del order, first
+    keep.sort()  # one vertex per group, in the file's order (kind to the vertex cache)
+    renumber = np.empty(len(keep), dtype=np.uint32)
+    renumber[new_index[keep]] = np.arange(len(keep), dtype=np.uint32)
+    merged = positions[keep]
+    del keep
+    out = np.empty(indices.shape, dtype=np.uint32)
+    for rows in spans(len(indices)):
+        out[rows] = renumber[new_index[indices[rows]]]
+    return merged, out
+
+
+def _corner_weights(x: np.ndarray, y: np.ndarray, z: np.ndarray, tri: np.ndarray):
+    """For a chunk of triangles, over the coordinates ``x, y, z`` of the vertices (one
+    contiguous float32 array per axis, so every step is a plain vector operation): the face
+    normal (unnormalised, as three arrays), its length, and the angle at each corner, zero for
+    every corner of a degenerate triangle."""
+    i0, i1, i2 = tri[:, 0], tri[:, 1], tri[:, 2]
+    x0, y0, z0 = x[i0], y[i0], z[i0]
+    ax, ay, az = x[i1] - x0, y[i1] - y0, z[i1] - z0  # edge 0 -> 1
+    bx, by, bz = x[i2] - x0, y[i2] - y0, z[i2] - z0  # edge 0 -> 2
+    del x0, y0, z0
+    nx = ay * bz - az * by
+    ny = az * bx - ax * bz
+    nz = ax * by - ay * bx
+    length = np.sqrt(nx * nx + ny * ny + nz * nz)
+    cx, cy, cz = bx - ax, by - ay, bz - az  # edge 1 -> 2
+    la = ax * ax + ay * ay + az * az
+    lb = bx * bx + by * by + bz * bz
+    lc = cx * cx + cy * cy + cz * cz
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos0 = (ax * bx + ay * by + az * bz) / np.sqrt(la * lb)
+        cos1 = -(ax * cx + ay * cy + az * cz) / np.sqrt(la * lc)
+        angle0 = np.arccos(np.clip(cos0, -1, 1))
+        angle1 = np.arccos(np.clip(cos1, -1, 1))
+    angle2 = np.float32(math.pi) - angle0 - angle1
+    degenerate = ~((angle0 >= DEGENERATE_ANGLE) & (angle1 >= DEGENERATE_ANGLE)
+                   & (angle2 >= DEGENERATE_ANGLE))
+    for angle in (angle0, angle1, angle2):
+        angle[degenerate] = 0.0
+    return (nx, ny, nz), length, (angle0, angle1, angle2)
+
+
+def smooth_normals(positions: np.ndarray, indices: np.ndarray,
+                   report: Report = None) -> tuple[np.ndarray, bool]:
+    """Angle-weighted vertex normals (each face's unit normal weighted by the corner's angle,
+    Thürrner and Wüthrich 1998, as trimesh computes them), float32 and unit length (zero for
+    a vertex of degenerate triangles only), and whether any triangle has an area."""
+    count = len(positions)
+    x, y, z = (np.ascontiguousarray(positions[:, axis]) for axis in range(3))
+    summed = np.zeros((3, count), dtype=np.float32)  # one contiguous row per axis: add.at
+    any_area = False
+    total = max(len(indices), 1)
+    for rows in spans(len(indices)):
+        tri = indices[rows]
+        normal, length, angles = _corner_weights(x, y, z, tri)
+        valid = length > 0
+        any_area = any_area or bool(valid.any())
+        inverse = np.divide(1.0, length, out=np.zeros_like(length), where=valid)
+        weights = np.stack(angles, axis=1)  # (n, 3), the corners in the order of tri's rows
+        corners = tri.reshape(-1)
+        for axis in range(3):
+            np.add.at(summed[axis], corners, (weights * (normal[axis] * inverse)[:, None]
+                                              ).reshape(-1))
+        if report is not None:
+            report(rows.stop / total)
+    # thin triangles with a normal but no angle weigh equally at vertices nothing else weighs
+    lonely = (summed == 0).all(axis=0)
+    if lonely.any():
+        for rows in spans(len(indices)):
+            tri = indices[rows]
+            normal, length, _angles = _corner_weights(x, y, z, tri)
+            inverse = np.divide(1.0, length, out=np.zeros_like(length), where=length > 0)
+            for corner in range(3):
+                at = lonely[tri[:, corner]]
+                for axis in range(3):
+                    np.add.at(summed[axis], tri[at, corner], (normal[axis] * inverse)[at])
+    del x, y, z
+    normals = np.ascontiguousarray(summed.T)
+    del summed
+    normalise(normals)
+    return normals, any_area
+
+
+def has_area(positions: np.ndarray, indices: np.ndarray) -> bool:
+    """Whether any triangle has an area (stops at the first chunk that has one)."""
+    for rows in spans(len(indices)):
+        tri = indices[rows]
+        p0 = positions[tri[:, 0]]
+        normal = np.cross(positions[tri[:, 1]] - p0, positions[tri[:, 2]] - p0)
+        if np.einsum("ij,ij->i", normal, normal).max() > 0:
+            return True
+    return False
+
+
+def normalise(vectors: np.ndarray) -> np.ndarray:
+    """Scale float32 (N, 3) vectors to unit length in place (zero and non-finite ones become
+    zero)."""
+    for rows in spans(len(vectors)):
+        part = vectors[rows]
+        part[~np.isfinite(part)] = 0.0
+        length = np.sqrt(np.einsum("ij,ij->i", part, part))
+        part /= np.where(length > 0, length, 1.0)[:, None]
+    return vectors
+
+
+def bounding_sphere(positions: np.ndarray) -> tuple[np.ndarray, float]:
+    """A tight sphere about the box centre: tighter than half the box diagonal, and stable."""
+    lo, hi = bounds(positions)
+    centre = (lo + hi) / 2
+    radius_sq = 0.0
+    for rows in spans(len(positions)):
+        offset = positions[rows] - centre.astype(np.float32)
+        radius_sq = max(radius_sq, float(np.einsum("ij,ij->i", offset, offset).max()))
+    return centre, max(math.sqrt(radius_sq), 1e-6)
+
+
+def face_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """Unit face normals, float32 (zero for degenerate triangles)."""
+    out = np.empty((len(indices), 3), dtype=np.float32)
+    for rows in spans(len(indices)):
+        tri = indices[rows]
+        p0, p1, p2 = (positions[tri[:, k]] for k in range(3))
+        out[rows] = np.cross(p1 - p0, p2 - p0)
+    return normalise(out)
