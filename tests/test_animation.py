@@ -146,12 +146,13 @@ def test_a_renderer_reused_over_ten_views_draws_what_ten_fresh_ones_draw(overrid
     scene = MeshScene(bunny())
     reused = []
     with scene.renderer(style, camera) as renderer:
-        vbo = renderer.surface.vbo
+        buffers = (renderer.surface.positions, renderer.surface.normals, renderer.surface.ibo)
         for view, zoom in VIEWS:
             renderer.set_camera(camera.replace(view=view, zoom=zoom))
             renderer.draw()
             reused.append(np.asarray(renderer.read()))
-        assert renderer.surface.vbo is vbo  # re-framed, not re-uploaded
+        surface = renderer.surface  # re-framed, not re-uploaded
+        assert (surface.positions, surface.normals, surface.ibo) == buffers
     for (view, zoom), pixels in zip(VIEWS, reused):
         with scene.renderer(style, camera.replace(view=view, zoom=zoom)) as fresh:
             fresh.draw()
@@ -184,28 +185,32 @@ def test_a_volume_renderer_reused_over_views_draws_what_fresh_ones_draw():
             assert np.array_equal(np.asarray(fresh.read()), pixels), (view, zoom)
 
 
-def test_the_triangle_order_is_redone_only_when_the_view_changes(monkeypatch):
+def test_a_view_change_orders_the_cells_again_and_uploads_nothing(monkeypatch):
     from stipple.io.mesh import bunny
-    from stipple.passes import surface_pass
+    from stipple.passes import draw_order
     from stipple.render import MeshScene, resolve
 
-    calls = []
-    original = surface_pass.front_to_back
-    monkeypatch.setattr(surface_pass, "front_to_back",
-                        lambda *args: calls.append(1) or original(*args))
+    orders = []
+    original = draw_order.CellOrder.nearest_first
+    monkeypatch.setattr(draw_order.CellOrder, "nearest_first",
+                        lambda self, mv: orders.append(1) or original(self, mv))
     style, camera = resolve(None, Camera(size=(64, 48)))
     with MeshScene(bunny()).renderer(style, camera) as renderer:
-        assert len(calls) == 1
+        writes = []
+        for buffer in (renderer.surface.positions, renderer.surface.normals,
+                       renderer.surface.ibo):
+            monkeypatch.setattr(buffer, "write", lambda *a, **k: writes.append(1))
         renderer.draw()
         renderer.draw()
         renderer.set_camera(camera)  # the same view
         renderer.draw()
-        assert len(calls) == 1
+        assert len(orders) == 1
         renderer.set_camera(camera.replace(view=(30.0, 0.0)))
-        assert len(calls) == 1  # lazily: on the next draw
+        assert len(orders) == 1  # lazily: on the next draw
         renderer.draw()
         renderer.draw()
-        assert len(calls) == 2
+        assert len(orders) == 2
+        assert not writes  # the buffers were filled once, when the renderer was made
 
 
 def test_set_camera_keeps_the_picture_size():

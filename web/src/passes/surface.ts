@@ -44,9 +44,11 @@ export function flatMesh(mesh: MeshData): MeshData {
 
 export const DEPTH_LAYERS = 32;
 
-// surface_pass.py front_to_back: triangles nearest first for one view, in DEPTH_LAYERS slabs of
-// depth, the file's order kept within a slab; early depth testing then shades a covered pixel
-// about once. Returns the indices in their new order.
+// Triangles nearest first for one view, in DEPTH_LAYERS slabs of depth, the file's order kept
+// within a slab; early depth testing then shades a covered pixel about once. Returns the indices
+// in their new order. (The Python renderer, made for meshes of tens of millions of triangles,
+// groups them once into cells instead and orders the cells per view: passes/draw_order.py. A
+// mesh the page can hold is re-sorted here in a few milliseconds.)
 export function frontToBack(positions: Float32Array, indices: Uint32Array, modelView: number[])
     : Uint32Array {
   const count = indices.length / 3;
