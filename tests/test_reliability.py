@@ -116,11 +116,11 @@ def test_max_memory_is_a_keyword_in_the_api_too(tmp_path):
         stipple.render_volume(data, max_memory="lots", size=(32, 32), progress=False)
     import trimesh
 
-    mesh = tmp_path / "sphere.ply"
-    trimesh.creation.icosphere(subdivisions=4).export(mesh)
+    mesh = tmp_path / "sphere.ply"  # binary: 10242 vertices and 20480 faces, about 2 MiB
+    trimesh.creation.icosphere(subdivisions=5).export(mesh)
     with pytest.raises(InputError, match="vertices"):
         stipple.load_mesh(mesh, max_memory="1M")
-    assert stipple.load_mesh(mesh, max_memory="64M").triangle_count == 5120
+    assert stipple.load_mesh(mesh, max_memory="64M").triangle_count == 20480
 
 
 def test_the_default_budget_admits_a_512_cubed_ct():

@@ -32,6 +32,12 @@ VOLUME_DRAW_BYTES_PER_VOXEL = 2 + 2 + 4 + 4
 # float32 positions and normals for the GPU, and the driver's buffers; int64 faces likewise.
 MESH_BYTES_PER_VERTEX = 256
 MESH_BYTES_PER_FACE = 160
+# A mesh read by stipple's own binary PLY and STL readers (``lean``): the file's float32
+# vertices, the unit-cube positions, normals and the sort keys that merge corners while they
+# are made, the driver's float32 buffers; the uint32 triangles, their copy in the driver and
+# what the driver queues while it draws (see ``stipple.io.mesh_arrays``).
+LEAN_MESH_BYTES_PER_VERTEX = 112
+LEAN_MESH_BYTES_PER_FACE = 48
 # A mesh file whose counts the header does not give (OBJ, glTF, ASCII STL) becomes in memory
 # at most about this many times its size (an OBJ vertex line of ~30 bytes -> ~256 bytes).
 MESH_BYTES_PER_FILE_BYTE = 24
@@ -128,6 +134,10 @@ def check_volume(shape: Any, itemsize: int, source: str, max_memory: Any = None,
                  max_memory, kind)
 
 
-def check_mesh(vertices: int, faces: int, source: str, max_memory: Any = None) -> None:
-    check_memory(vertices * MESH_BYTES_PER_VERTEX + faces * MESH_BYTES_PER_FACE,
+def check_mesh(vertices: int, faces: int, source: str, max_memory: Any = None,
+               lean: bool = False) -> None:
+    """``lean``: read by stipple's own readers (binary PLY and STL), not through trimesh."""
+    per_vertex, per_face = ((LEAN_MESH_BYTES_PER_VERTEX, LEAN_MESH_BYTES_PER_FACE) if lean
+                            else (MESH_BYTES_PER_VERTEX, MESH_BYTES_PER_FACE))
+    check_memory(vertices * per_vertex + faces * per_face,
                  f"{vertices} vertices and {faces} faces", source, max_memory)

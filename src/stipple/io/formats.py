@@ -42,14 +42,17 @@ class Reader:
                              f"(pip install {package}): {one_line(exc)}") from None
 
     def load(self) -> Callable[..., Any]:
-        """The read function: ``(path, ReadOptions) -> MeshData source or Volume``."""
+        """The read function: ``(path, ReadOptions) -> Volume`` for volumes; for meshes, a
+        trimesh.Trimesh or ``MeshArrays``, or None where a reader of its own leaves the file
+        to trimesh (an ASCII PLY, say)."""
         return getattr(self.module(), self.function.partition(":")[2])
 
 
 READERS: tuple[Reader, ...] = (
     Reader("OBJ", "mesh", (".obj",), "mesh:read_mesh_file", "trimesh"),
-    Reader("PLY", "mesh", (".ply",), "mesh:read_mesh_file", "trimesh"),
-    Reader("STL", "mesh", (".stl",), "mesh:read_mesh_file", "trimesh"),
+    # binary PLY and STL are read by stipple itself; the rest of them by trimesh
+    Reader("PLY", "mesh", (".ply",), "ply_format:read_ply", "trimesh"),
+    Reader("STL", "mesh", (".stl",), "stl_format:read_stl", "trimesh"),
     Reader("OFF", "mesh", (".off",), "mesh:read_mesh_file", "trimesh"),
     Reader("glTF", "mesh", (".gltf", ".glb"), "mesh:read_mesh_file", "trimesh"),
     Reader("NRRD", "volume", (".nrrd", ".nhdr"), "nrrd_format:read_nrrd", "pynrrd",
