@@ -17,6 +17,7 @@ import numpy as np
 # Rows (vertices or triangles) per step of a chunked pass: small enough that a step's dozens
 # of temporaries stay in the CPU's cache (twice as fast as steps of a million rows).
 CHUNK = 1 << 16
+GATHER_CHUNK = 1 << 20  # rows per step of the passes that only move data
 # Corner angles below this (radians) mark a degenerate triangle, which weighs nothing in a
 # smooth normal (as trimesh's angle-weighted normals do).
 DEGENERATE_ANGLE = 1e-8
@@ -102,18 +103,36 @@ def as_indices(faces: np.ndarray) -> np.ndarray:
     return out
 
 
-def _keys(positions: np.ndarray) -> np.ndarray:
-    """A 64-bit key per position from its float32 bits, -0.0 read as 0.0 (equal positions,
-    equal keys)."""
+def _packed_keys(positions: np.ndarray, index_bits: int) -> np.ndarray:
+    """Per position, a 64-bit hash of its float32 bits (-0.0 read as 0.0) in the high bits and
+    its own index in the low ``index_bits``: sorting these sorts by hash, then by index, with
+    no separate argsort (a plain sort of integers is four times faster)."""
     bits = np.ascontiguousarray(positions, dtype=np.float32).view(np.uint32)
     keys = np.empty(len(positions), dtype=np.uint64)
-    for rows in spans(len(positions)):
-        part = np.where(bits[rows] == 0x80000000, np.uint32(0), bits[rows])
-        key = part[:, 0].astype(np.uint64) << np.uint64(32)
-        key |= part[:, 1]
-        key ^= part[:, 2].astype(np.uint64) * np.uint64(0x9E3779B97F4A7C15)
+    shift = np.uint64(index_bits)
+    for rows in spans(len(positions), 1 << 18):
+        part = bits[rows].astype(np.uint64)
+        part[part == 0x80000000] = 0
+        key = part[:, 0] * np.uint64(0x9E3779B97F4A7C15)
+        key ^= part[:, 1] * np.uint64(0xC2B2AE3D27D4EB4F)
+        key ^= part[:, 2] * np.uint64(0x165667B19E3779F9)
+        key ^= key >> np.uint64(29)  # mix the high bits into the ones kept
+        key *= np.uint64(0xBF58476D1CE4E5B9)
+        key >>= shift
+        key <<= shift
+        key |= np.arange(rows.start, rows.stop, dtype=np.uint64)
         keys[rows] = key
     return keys
+
+
+def _same_position(positions: np.ndarray, order: np.ndarray, same: np.ndarray) -> None:
+    """``same[i] &=`` whether ``order[i]`` and ``order[i + 1]`` are at the same position,
+    one axis at a time (gathers of single floats; -0.0 equals 0.0)."""
+    for rows in spans(len(same), GATHER_CHUNK):
+        members = order[rows.start:rows.stop + 1]
+        for axis in range(3):
+            coordinate = positions[members, axis]
+            same[rows] &= coordinate[1:] == coordinate[:-1]
 
 
 def merge_duplicates(positions: np.ndarray, indices: np.ndarray
@@ -123,44 +142,100 @@ def merge_duplicates(positions: np.ndarray, indices: np.ndarray
     positions, in the order of their first use, and the renumbered indices; None where no two
     vertices coincide.
 
-    Positions are sorted by a 64-bit key of their float32 bits and neighbours compared, so a
-    mesh with nothing to merge costs one sort of its vertex count."""
-    if len(positions) < 2:
+    One sort of (hash, index) integers groups equal positions; the positions themselves are
+    then compared, so a hash collision never joins two different points. The passes over the
+    sorted arrays go a chunk at a time into arrays made once: on a virtual machine a fresh
+    array of a few hundred megabytes costs more in page faults than the arithmetic on it."""
+    count = len(positions)
+    if count < 2:
         return None
-    keys = _keys(positions)
-    order = np.argsort(keys)
-    sorted_keys = keys[order]
-    del keys
-    same = sorted_keys[1:] == sorted_keys[:-1]
-    del sorted_keys
-    pairs = np.flatnonzero(same)
-    # equal keys are equal positions unless 64 bits collide: compare the positions themselves
-    for rows in spans(len(pairs)):
-        at = pairs[rows]
-        same[at] = (positions[order[at]] == positions[order[at + 1]]).all(axis=1)
-    del pairs
+    index_bits = max(1, (count - 1).bit_length())
+    packed = _packed_keys(positions, index_bits)
+    packed.sort()
+    mask = np.uint64((1 << index_bits) - 1)
+    shift = np.uint64(index_bits)
+    order = np.empty(count, dtype=np.int64)
+    same = np.empty(count - 1, dtype=bool)
+    for rows in spans(count, GATHER_CHUNK):
+        np.bitwise_and(packed[rows], mask, out=order[rows].view(np.uint64))
+        packed[rows] >>= shift  # the hashes, sorted
+    for rows in spans(count - 1, GATHER_CHUNK):
+        np.equal(packed[rows.start + 1:rows.stop + 1], packed[rows], out=same[rows])
     if not same.any():
         return None
-    first = np.empty(len(positions), dtype=bool)
-    first[0] = True
-    np.logical_not(same, out=first[1:])
+    same_hash = same.copy()
+    _same_position(positions, order, same)
+    collided = np.flatnonzero(same_hash & ~same)
+    del same_hash
+    if len(collided):
+        _sort_collisions(positions, order, packed, collided, same)
+    del packed, collided
+    if not same.any():
+        return None
+    # group of each sorted entry: how many group starts come before it
+    starts = np.flatnonzero(~same) + 1
     del same
-    group = np.cumsum(first, dtype=np.int64 if len(first) >= 1 << 31 else np.int32)
-    group -= 1
-    new_index = np.empty(len(positions), dtype=np.uint32)
-    new_index[order] = group
-    del group
-    keep = order[first]
-    del order, first
-    keep.sort()  # one vertex per group, in the file's order (kind to the vertex cache)
-    renumber = np.empty(len(keep), dtype=np.uint32)
-    renumber[new_index[keep]] = np.arange(len(keep), dtype=np.uint32)
-    merged = positions[keep]
-    del keep
+    group_dtype = np.int64 if count >= 1 << 31 else np.int32
+    lengths = np.diff(np.concatenate([[0], starts, [count]]))
+    group = np.repeat(np.arange(len(starts) + 1, dtype=group_dtype), lengths)
+    del lengths
+    # a group's first member (in sorted order) has its lowest index: the merged vertices keep
+    # the order in which the file first uses them, kind to the vertex cache
+    representative = np.concatenate([[order[0]], order[starts]])
+    del starts
+    kept = np.zeros(count, dtype=bool)
+    kept[representative] = True
+    new_id = np.empty(len(representative), dtype=np.uint32)
+    new_id[np.argsort(representative)] = np.arange(len(representative), dtype=np.uint32)
+    del representative
+    vertex_map = np.empty(count, dtype=np.uint32)
+    for rows in spans(count, GATHER_CHUNK):
+        vertex_map[order[rows]] = new_id[group[rows]]
+    del order, group, new_id
+    merged = positions[kept]
+    del kept
+    if _is_soup(indices):
+        return merged, vertex_map.reshape(indices.shape)
     out = np.empty(indices.shape, dtype=np.uint32)
     for rows in spans(len(indices)):
-        out[rows] = renumber[new_index[indices[rows]]]
+        out[rows] = vertex_map[indices[rows]]
     return merged, out
+
+
+def _sort_collisions(positions: np.ndarray, order: np.ndarray, hashes: np.ndarray,
+                     collided: np.ndarray, same: np.ndarray) -> None:
+    """Where different positions share a hash (rare: tens in a scan's millions), re-sort that
+    run of equal hashes by the positions themselves, then by index, so equal ones end up next
+    to each other, and redo ``same`` there."""
+    done_until = -1
+    for at in collided:
+        if at < done_until:
+            continue
+        start = at
+        while start > 0 and hashes[start - 1] == hashes[at]:
+            start -= 1
+        end = at + 1
+        while end < len(hashes) and hashes[end] == hashes[at]:
+            end += 1
+        members = order[start:end].copy()
+        bits = np.ascontiguousarray(positions[members], dtype=np.float32).view(np.uint32)
+        bits = np.where(bits == 0x80000000, np.uint32(0), bits)
+        members = members[np.lexsort((members, bits[:, 0], bits[:, 1], bits[:, 2]))]
+        order[start:end] = members
+        if end - start > 1:
+            run = np.ones(end - start - 1, dtype=bool)
+            _same_position(positions, members, run)
+            same[start:end - 1] = run
+        done_until = end
+
+
+def _is_soup(indices: np.ndarray) -> bool:
+    """Whether triangle k is vertices 3k, 3k + 1, 3k + 2 (corners stored per triangle)."""
+    flat = indices.reshape(-1)
+    for rows in spans(len(flat), 1 << 20):
+        if not np.array_equal(flat[rows], np.arange(rows.start, rows.stop, dtype=flat.dtype)):
+            return False
+    return True
 
 
 def _corner_weights(x: np.ndarray, y: np.ndarray, z: np.ndarray, tri: np.ndarray):

@@ -154,12 +154,13 @@ def _fast_layout(header: Header):
 
 def _read_records(stream, dtype: np.dtype, offset: int, count: int, take, source: str,
                   progress, done: list[int], total: int) -> bool:
-    """Read ``count`` records from ``offset`` in chunks, handing each to ``take(start,
-    records)``; False as soon as ``take`` returns False (a layout the fast path cannot use)."""
+    """Read ``count`` records from ``offset`` in chunks (into one buffer, reused), handing
+    each to ``take(start, records)``; False as soon as ``take`` returns False (a layout the
+    fast path cannot use)."""
     stream.seek(offset)
+    buffer = np.empty(min(READ_CHUNK, count), dtype=dtype)
     for start in range(0, count, READ_CHUNK):
-        n = min(READ_CHUNK, count - start)
-        records = np.empty(n, dtype=dtype)
+        records = buffer[:min(READ_CHUNK, count - start)]
         got = stream.readinto(memoryview(records).cast("B"))
         if got != records.nbytes:
             raise InputError(f"cannot read {source}: corrupt or truncated PLY file (it ends "
@@ -192,6 +193,9 @@ def read_ply(path: Path, options: ReadOptions = ReadOptions()) -> MeshArrays | N
                          else np.float32)
             vertices = np.empty((vertex_count, 3), dtype=precision)
             has_normals = {"nx", "ny", "nz"} <= set(names)
+            # records of x, y, z alone in the machine's byte order are the vertices as they are
+            xyz_only = (names == ("x", "y", "z") and all(
+                vertex_dtype[n] == np.dtype(precision) for n in names))
             normals = np.empty((vertex_count, 3), dtype=np.float32) if has_normals else None
             faces = np.empty((face_count, 3), dtype=np.uint32)
             total = vertex_count * vertex_dtype.itemsize + face_count * face_dtype.itemsize
@@ -199,8 +203,11 @@ def read_ply(path: Path, options: ReadOptions = ReadOptions()) -> MeshArrays | N
 
             def take_vertices(start, records):
                 rows = slice(start, start + len(records))
-                for axis, name in enumerate("xyz"):
-                    vertices[rows, axis] = records[name]
+                if xyz_only:
+                    vertices[rows] = records.view(vertices.dtype).reshape(-1, 3)
+                else:
+                    for axis, name in enumerate("xyz"):
+                        vertices[rows, axis] = records[name]
                 if normals is not None:
                     for axis, name in enumerate(("nx", "ny", "nz")):
                         normals[rows, axis] = records[name]

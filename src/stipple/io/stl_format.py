@@ -61,8 +61,9 @@ def read_stl(path: Path, options: ReadOptions = ReadOptions()) -> MeshArrays | N
                 raise InputError(f"{source}: {count} triangles are more corners than 32-bit "
                                  "indices can number")
             vertices = np.empty((3 * count, 3), dtype=np.float32)
+            buffer = np.empty(min(READ_CHUNK, count), dtype=RECORD)  # reused: no page faults
             for start in range(0, count, READ_CHUNK):
-                records = np.empty(min(READ_CHUNK, count - start), dtype=RECORD)
+                records = buffer[:min(READ_CHUNK, count - start)]
                 got = stream.readinto(memoryview(records).cast("B"))
                 if got != records.nbytes:
                     raise InputError(f"cannot read {source}: corrupt or truncated STL file "
