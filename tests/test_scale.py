@@ -1,0 +1,310 @@
+"""Large meshes and volumes in bounded memory: float32 and uint32 from the loader to the GPU,
+smooth normals as trimesh computes them, corners merged exactly, cells drawn nearest first
+and uploaded once, binary PLY and STL read by stipple's own readers (and what they refuse
+before allocating), volumes drawn by bricks as they are drawn whole."""
+
+from __future__ import annotations
+
+import tracemalloc
+
+import numpy as np
+import pytest
+
+import stipple
+from stipple.camera import Camera
+from stipple.errors import InputError
+from stipple.io import mesh_arrays
+
+from conftest import sphere_mesh
+
+
+def grid_mesh(n: int, dtype=np.float32):
+    """A wavy height field of n x n vertices and 2 (n - 1)^2 triangles, float32 and int32."""
+    y, x = np.mgrid[:n, :n].astype(dtype) / dtype(n - 1)
+    z = (0.05 * np.sin(7 * x) * np.cos(5 * y)).astype(dtype)
+    vertices = np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1)
+    corner = (np.arange(n - 1)[None, :] + n * np.arange(n - 1)[:, None]).ravel()
+    faces = np.concatenate([np.stack([corner, corner + 1, corner + n + 1], axis=1),
+                            np.stack([corner, corner + n + 1, corner + n], axis=1)])
+    return vertices, faces.astype(np.int32)
+
+
+def angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Degrees between unit vectors (float32 ones carry about 0.03 degrees of rounding)."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    return np.degrees(np.arccos(np.clip((a * b).sum(axis=1), -1, 1)))
+
+
+# -- preparation ---------------------------------------------------------------------------
+
+def test_smooth_normals_are_trimeshs_angle_weighted_ones():
+    import trimesh
+
+    rng = np.random.default_rng(3)
+    vertices, faces = sphere_mesh(4)
+    # an irregular mesh: angle weighting and area weighting differ on it
+    vertices = vertices * rng.uniform(0.7, 1.3, (len(vertices), 1))
+    mesh = stipple.load_mesh((vertices, faces))
+    unit = (vertices - vertices.min(axis=0)) / np.ptp(vertices, axis=0).max()
+    expected = trimesh.Trimesh(unit, faces, process=False).vertex_normals
+    assert angle_between(mesh.normals.astype(np.float64), expected).max() < 0.05
+    area_weighted = np.zeros_like(unit)
+    cross = np.cross(unit[faces[:, 1]] - unit[faces[:, 0]], unit[faces[:, 2]] - unit[faces[:, 0]])
+    for k in range(3):
+        np.add.at(area_weighted, faces[:, k], cross)
+    area_weighted /= np.linalg.norm(area_weighted, axis=1, keepdims=True)
+    assert angle_between(expected, area_weighted).max() > 1.0  # the test can tell them apart
+
+
+def test_a_triangle_soup_is_merged_into_the_shared_mesh_with_its_normals():
+    vertices, faces = sphere_mesh(3)
+    soup = vertices[faces].reshape(-1, 3)
+    merged = stipple.load_mesh((soup, np.arange(len(soup)).reshape(-1, 3)))
+    shared = stipple.load_mesh((vertices, faces))
+    assert len(merged.positions) == len(vertices)
+    assert np.array_equal(merged.positions[merged.indices], shared.positions[shared.indices])
+    assert angle_between(merged.normals[merged.indices.ravel()],
+                         shared.normals[shared.indices.ravel()]).max() < 0.1
+
+
+def test_a_hash_collision_never_joins_different_points(monkeypatch):
+    # every position gets the same hash: only the exact comparison can tell them apart
+    monkeypatch.setattr(mesh_arrays, "_packed_keys",
+                        lambda positions, bits: np.arange(len(positions), dtype=np.uint64))
+    rng = np.random.default_rng(0)
+    points = rng.random((50, 3)).astype(np.float32)
+    positions = points[rng.integers(0, 50, 600)]  # each point about 12 times, shuffled
+    indices = np.arange(600, dtype=np.uint32).reshape(-1, 3)
+    merged, renumbered = mesh_arrays.merge_duplicates(positions, indices)
+    assert len(merged) == len(np.unique(positions, axis=0))
+    assert np.array_equal(merged[renumbered], positions[indices])
+
+
+def test_preparing_float32_arrays_allocates_under_twice_their_size():
+    vertices, faces = grid_mesh(700)  # 490,000 vertices, 976,000 triangles: 17.6 MB
+    raw = vertices.nbytes + faces.nbytes
+    tracemalloc.start()
+    try:
+        mesh = stipple.load_mesh((vertices, faces))
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    # kept: float32 positions and normals (two thirds of raw); the faces are used as they are
+    assert mesh.indices.base is faces or np.shares_memory(mesh.indices, faces)
+    assert mesh.positions.dtype == np.float32 and mesh.normals.dtype == np.float32
+    assert peak < 2.0 * raw, peak / raw  # trimesh's float64 path took about 20 times
+
+
+def test_vertices_no_triangle_uses_are_left_out_and_do_not_frame_the_view():
+    vertices, faces = sphere_mesh(2)
+    far = np.vstack([vertices, [[100.0, 100.0, 100.0]]])
+    mesh = stipple.load_mesh((far, faces))
+    assert len(mesh.positions) == len(vertices)
+    assert mesh.radius < 1.0
+
+
+# -- drawing order -------------------------------------------------------------------------
+
+def _samples_passed(renderer) -> int:
+    query = renderer.ctx.query(samples=True)
+    with query:
+        renderer.draw()
+    renderer.finish()
+    return query.samples
+
+
+def test_cells_nearest_first_shade_each_covered_pixel_about_once(gl):
+    from stipple.render import MeshScene, resolve
+
+    vertices, faces = sphere_mesh(6)  # 81,920 triangles: 27 cells
+    style, camera = resolve(None, Camera(size=(320, 240)), transparent=True)
+    with MeshScene(stipple.load_mesh((vertices, faces))).renderer(style, camera) as renderer:
+        assert renderer.surface.order.cell_count > 8
+        nearest = _samples_passed(renderer)
+        covered = int((np.asarray(renderer.read())[..., 1] == 255).sum())
+        runs = renderer.surface.draws(renderer.framing.model_view)
+        renderer.surface.order.runs = lambda model_view: runs[::-1]  # farthest first
+        farthest = _samples_passed(renderer)
+    assert nearest < 1.3 * covered, nearest / covered
+    assert farthest > 1.6 * covered, farthest / covered
+
+
+def test_drawing_in_pieces_and_cells_gives_the_file_orders_picture(monkeypatch):
+    from stipple.passes import surface_pass
+    from stipple.render import MeshScene, resolve
+
+    mesh = stipple.load_mesh(grid_mesh(200))
+    style, camera = resolve(None, Camera(size=(200, 160), view=(20.0, 30.0)))
+    with MeshScene(mesh).renderer(style, camera) as renderer:
+        renderer.draw()
+        cells = np.asarray(renderer.read())
+        assert len(renderer.surface.draws(renderer.framing.model_view)) > 1
+        monkeypatch.setattr(surface_pass, "DRAW_PIECE", 1000)
+        renderer.draw()
+        pieces = np.asarray(renderer.read())
+        renderer.surface.ibo.write(mesh.indices.astype(np.uint32).tobytes())
+        renderer.surface.order.runs = lambda model_view: [(0, mesh.triangle_count)]
+        renderer.draw()
+        file_order = np.asarray(renderer.read())
+    assert np.array_equal(cells, pieces)
+    # the height field never overlaps itself from this side: any order draws the same
+    assert (cells != file_order).mean() < 0.001
+
+
+# -- binary PLY and STL --------------------------------------------------------------------
+
+def write_ply(path, vertices, faces, *, endian="<", vertex_type="f4", normals=None,
+              extra=False, counts=None):
+    """A binary PLY written by hand: ``extra`` adds a colour per vertex and an element
+    before the faces; ``counts`` overrides each face's list length."""
+    kind = {"f4": "float", "f8": "double"}[vertex_type]
+    encoding = "binary_little_endian" if endian == "<" else "binary_big_endian"
+    lines = ["ply", f"format {encoding} 1.0", "comment written by the tests",
+             f"element vertex {len(vertices)}"]
+    fields = [("x", endian + vertex_type), ("y", endian + vertex_type),
+              ("z", endian + vertex_type)]
+    lines += [f"property {kind} {axis}" for axis in "xyz"]
+    if normals is not None:
+        lines += [f"property float {n}" for n in ("nx", "ny", "nz")]
+        fields += [(n, endian + "f4") for n in ("nx", "ny", "nz")]
+    if extra:
+        lines += ["property uchar red", "property uchar green", "property uchar blue"]
+        fields += [("red", "u1"), ("green", "u1"), ("blue", "u1")]
+        lines += ["element marker 2", "property float weight"]
+    lines += [f"element face {len(faces)}", "property list uchar int vertex_indices",
+              "end_header"]
+    records = np.zeros(len(vertices), dtype=fields)
+    for axis, name in enumerate("xyz"):
+        records[name] = vertices[:, axis]
+    if normals is not None:
+        for axis, name in enumerate(("nx", "ny", "nz")):
+            records[name] = normals[:, axis]
+    face_records = np.zeros(len(faces), dtype=[("n", "u1"), ("i", endian + "i4", (3,))])
+    face_records["n"] = 3 if counts is None else counts
+    face_records["i"] = faces
+    with open(path, "wb") as stream:
+        stream.write(("\n".join(lines) + "\n").encode())
+        stream.write(records.tobytes())
+        if extra:
+            stream.write(np.array([1.0, 2.0], dtype=endian + "f4").tobytes())
+        stream.write(face_records.tobytes())
+    return path
+
+
+@pytest.mark.parametrize("endian, vertex_type, extra", [
+    ("<", "f4", False), (">", "f4", False), ("<", "f8", True), (">", "f8", True)])
+def test_binary_ply_is_read_by_stipple_as_trimesh_reads_it(tmp_path, endian, vertex_type,
+                                                           extra):
+    import trimesh
+
+    from stipple.io.ply_format import read_ply
+
+    vertices, faces = sphere_mesh(3)
+    path = write_ply(tmp_path / "sphere.ply", vertices, faces, endian=endian,
+                     vertex_type=vertex_type, extra=extra)
+    arrays = read_ply(path)
+    assert arrays is not None and arrays.normals is None
+    reference = trimesh.load(str(path), process=False)
+    assert np.allclose(arrays.vertices, reference.vertices, atol=1e-6)
+    assert np.array_equal(arrays.faces, reference.faces)
+    assert arrays.vertices.dtype == (np.float64 if vertex_type == "f8" else np.float32)
+
+
+def test_a_plys_own_normals_are_used(tmp_path):
+    vertices, faces = sphere_mesh(2)
+    tilted = np.tile([[0.0, 0.0, 2.0]], (len(vertices), 1))  # not the sphere's normals
+    path = write_ply(tmp_path / "normals.ply", vertices, faces, normals=tilted)
+    mesh = stipple.load_mesh(path)
+    assert np.allclose(mesh.normals, [0.0, 0.0, 1.0])
+    computed = stipple.load_mesh((vertices, faces))
+    assert not np.allclose(computed.normals, [0.0, 0.0, 1.0])
+
+
+def test_polygons_and_ascii_plys_are_left_to_trimesh(tmp_path):
+    import trimesh
+
+    from stipple.io.ply_format import read_ply
+
+    box = trimesh.creation.box()
+    ascii_path = tmp_path / "ascii.ply"
+    ascii_path.write_bytes(trimesh.exchange.ply.export_ply(box, encoding="ascii"))
+    assert read_ply(ascii_path) is None
+    assert stipple.load_mesh(ascii_path).triangle_count == 12
+    # the same faces, the first marked as having four corners: no longer a triangle file
+    vertices, faces = sphere_mesh(1)
+    counts = np.full(len(faces), 3)
+    quads = write_ply(tmp_path / "quads.ply", vertices, faces, counts=counts)
+    assert read_ply(quads) is not None
+    data = bytearray(quads.read_bytes())
+    at = data.index(b"end_header\n") + len(b"end_header\n") + 12 * len(vertices)
+    data[at] = 4
+    (tmp_path / "polygon.ply").write_bytes(bytes(data) + b"\0" * 4)
+    assert read_ply(tmp_path / "polygon.ply") is None
+
+
+def test_reading_reports_its_progress_in_bytes(tmp_path):
+    from stipple.io.base import ReadOptions
+    from stipple.io.ply_format import read_ply
+    from stipple.io.stl_format import read_stl
+
+    vertices, faces = sphere_mesh(3)
+    ply = write_ply(tmp_path / "s.ply", vertices, faces)
+    calls = []
+    read_ply(ply, ReadOptions(progress=lambda done, total: calls.append((done, total))))
+    body = ply.stat().st_size - ply.read_bytes().index(b"end_header\n") - 11
+    assert calls and calls[-1] == (body, body)
+    import trimesh
+
+    stl = tmp_path / "s.stl"
+    stl.write_bytes(trimesh.exchange.stl.export_stl(trimesh.Trimesh(vertices, faces)))
+    calls.clear()
+    arrays = read_stl(stl, ReadOptions(progress=lambda done, total: calls.append((done, total))))
+    assert calls[-1] == (stl.stat().st_size, stl.stat().st_size)
+    reference = trimesh.load(str(stl), process=False)
+    assert np.allclose(arrays.vertices[arrays.faces], reference.vertices[reference.faces])
+
+
+def test_a_truncated_binary_ply_is_one_error_line(capsys, tmp_path):
+    from stipple.cli import main
+
+    vertices, faces = sphere_mesh(3)
+    path = write_ply(tmp_path / "s.ply", vertices, faces)
+    path.write_bytes(path.read_bytes()[:-20])
+    code = main(["render", str(path), "-o", str(tmp_path / "a.png"), "--size", "32x32"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 3 and len(err) == 1 and err[0].startswith("error: ")
+    assert not (tmp_path / "a.png").exists()
+
+
+@pytest.mark.parametrize("kind", ["ply", "stl"])
+def test_a_header_announcing_more_faces_than_memory_allows_is_refused_first(capsys, tmp_path,
+                                                                          kind):
+    """A file that does hold what its header announces (sparse, so it costs no disk), whose
+    triangles would take more memory than --max-memory: refused in one line, exit 3, before
+    anything near its size is allocated."""
+    from stipple.cli import main
+
+    faces = 200_000_000
+    path = tmp_path / f"huge.{kind}"
+    with open(path, "wb") as stream:
+        if kind == "ply":
+            stream.write(b"ply\nformat binary_little_endian 1.0\nelement vertex 100000000\n"
+                         b"property float x\nproperty float y\nproperty float z\n"
+                         b"element face %d\nproperty list uchar int vertex_indices\n"
+                         b"end_header\n" % faces)
+            stream.truncate(stream.tell() + 100_000_000 * 12 + faces * 13)
+        else:
+            stream.write(b"\0" * 80 + faces.to_bytes(4, "little"))
+            stream.truncate(84 + 50 * faces)
+    tracemalloc.start()
+    try:
+        code = main(["render", str(path), "-o", str(tmp_path / "a.png"), "--size", "32x32",
+                     "--max-memory", "4G"])
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 3 and len(err) == 1, err
+    assert "would take" in err[0] and "--max-memory" in err[0] and "faces" in err[0]
+    assert peak < 16 << 20, peak
+    assert not (tmp_path / "a.png").exists()
