@@ -93,8 +93,8 @@ def test_a_compressed_volume_is_checked_against_memory(capsys, tmp_path):
     # gzip hides the size from the file: the memory budget is what refuses it
     import nrrd
 
-    path = tmp_path / "big.nrrd"
-    nrrd.write(str(path), np.zeros((64, 64, 64), np.float32) + np.arange(64, dtype=np.float32),
+    path = tmp_path / "big.nrrd"  # 96^3 float32: 3.4 MiB, and 3.4 MiB more to draw
+    nrrd.write(str(path), np.zeros((96, 96, 96), np.float32) + np.arange(96, dtype=np.float32),
                {"encoding": "gzip"}, index_order="C")
     assert path.stat().st_size < 100_000
     out = tmp_path / "a.png"
@@ -109,7 +109,7 @@ def test_a_compressed_volume_is_checked_against_memory(capsys, tmp_path):
 def test_max_memory_is_a_keyword_in_the_api_too(tmp_path):
     import stipple
 
-    data = np.linspace(0, 1, 48 ** 3, dtype=np.float32).reshape(48, 48, 48)
+    data = np.linspace(0, 1, 80 ** 3, dtype=np.float32).reshape(80, 80, 80)  # 2 MiB to draw
     with pytest.raises(InputError, match="more than the 1.0 MiB allowed"):
         stipple.render_volume(data, max_memory="1M", size=(32, 32), progress=False)
     with pytest.raises(UsageError, match="--max-memory"):
@@ -131,14 +131,15 @@ def test_the_default_budget_admits_a_512_cubed_ct():
     for bad in ("0", "12 parsecs", "-1G", True):
         with pytest.raises(UsageError):
             parse_memory(bad)
-    # 512^3 int16 and what drawing it takes, 1.75 GiB: under the budget of a machine with
-    # the memory to draw it (the bench's volume512 case draws one)
-    need = 512 ** 3 * 14
-    assert need < 2 << 30
+    # 512^3 int16 and what drawing it takes (the driver's two 16-bit textures), 0.75 GiB:
+    # under the budget of a machine with the memory to draw it (the bench's volume512 case
+    # draws one)
+    need = 512 ** 3 * 6
+    assert need < 1 << 30
     if memory_budget() >= need:
         check_volume((512, 512, 512), 2, "512^3")
-    with pytest.raises(InputError, match="512x512x512 voxels would take 1.8 GiB"):
-        check_volume((512, 512, 512), 2, "512^3", max_memory="1G")
+    with pytest.raises(InputError, match="512x512x512 voxels would take 768.0 MiB"):
+        check_volume((512, 512, 512), 2, "512^3", max_memory="512M")
 
 
 # -- fuzzing: a few hundred cases of scripts/fuzz.py -----------------------------------------

@@ -24,10 +24,11 @@ from .errors import InputError, UsageError
 MEMORY_SHARE = 0.8  # of the available memory, leaving room for the rest of the process
 FALLBACK_BUDGET = 4 << 30  # where the system does not say what is available
 
-# Bytes a drawn volume needs per voxel beyond its own data: the 16-bit texels, the blurred copy
-# normals come from and the float32 blur that makes it, and the driver's copies of both
-# textures (on llvmpipe, in main memory).
-VOLUME_DRAW_BYTES_PER_VOXEL = 2 + 2 + 4 + 4
+# Bytes a drawn volume needs per voxel beyond its own data: the driver's 16-bit textures of the
+# texels and of the blurred copy normals come from (on llvmpipe, in main memory). Both are made
+# from the data a slab of planes at a time, and a large volume uploads only the bricks that
+# hold what is drawn (stipple.volume.bricks), so this is the most it takes.
+VOLUME_DRAW_BYTES_PER_VOXEL = 2 + 2
 # A mesh through trimesh and the renderer: float64 vertices, normals and their merged copies,
 # float32 positions and normals for the GPU, and the driver's buffers; int64 faces likewise.
 MESH_BYTES_PER_VERTEX = 256

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import UsageError, VolumeWarning
-from .field import BRICK_SIZE, TEXEL_MAX, ScalarField, brick_min_max
+from .field import TEXEL_MAX, ScalarField
 from .options import VolumeOptions
 
 
@@ -109,21 +109,22 @@ def occupancy(field: ScalarField, mapping: ScalarMapping) -> np.ndarray:
     return touches & ~inside if mapping.mode == "iso" else touches
 
 
-FRAMING_CELLS = 64  # cells per side, at most, of the grid that finds the drawn part's extent
+def drawn_bricks(field: ScalarField, mapping: ScalarMapping) -> np.ndarray:
+    """Per brick [z, y, x]: whether it may hold something drawn (in iso also the bricks wholly
+    inside the ranges, where rays stop): which texture bricks a bricked volume uploads."""
+    return _touching(field.brick_min, field.brick_max, field, mapping)[0]
 
 
 def drawn_extent(field: ScalarField, mapping: ScalarMapping) -> tuple[np.ndarray, np.ndarray]:
     """The texture-space box around what may be drawn (the whole volume when nothing is), and
     the object-space points (cell corners) whose bounding sphere frames the view.
 
-    Measured on a grid of at most 64 cells a side, so the default view fits the drawing nearly
-    as tightly as a mesh's bounding sphere fits a mesh. Cells outside the box are wholly
+    Measured on the field's framing grid (``field.framing``: at most 64 cells a side), so the
+    default view fits the drawing nearly as tightly as a mesh's bounding sphere fits a mesh. Cells outside the box are wholly
     outside the ranges, one voxel of overlap included, so a ray never enters the box inside
     them and the box's faces never show as false cut surfaces."""
     dims = np.asarray(field.dims, dtype=np.float64)
-    cell = max(1, -(-int(dims.max()) // FRAMING_CELLS))
-    lo, hi = brick_min_max(field.texels, cell) if cell != BRICK_SIZE else (field.brick_min,
-                                                                          field.brick_max)
+    cell, lo, hi = field.framing
     drawn, _ = _touching(lo, hi, field, mapping)
     if not drawn.any():
         box = np.array([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
