@@ -172,13 +172,13 @@ def test_a_volume_renderer_reused_over_views_draws_what_fresh_ones_draw():
     style, camera = resolve(None, Camera(size=(96, 72), up="z"), silhouettes=True)
     views = VIEWS[:5]
     with scene.renderer(style, camera) as renderer:
-        texture = renderer.volume_pass.volume
+        textures = renderer.volume_pass.textures()
         reused = []
         for view, zoom in views:
             renderer.set_camera(camera.replace(view=view, zoom=zoom))
             renderer.draw()
             reused.append(np.asarray(renderer.read()))
-        assert renderer.volume_pass.volume is texture
+        assert renderer.volume_pass.textures() == textures  # re-framed, not re-uploaded
     for (view, zoom), pixels in zip(views, reused):
         with scene.renderer(style, camera.replace(view=view, zoom=zoom)) as fresh:
             fresh.draw()

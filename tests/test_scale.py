@@ -308,3 +308,171 @@ def test_a_header_announcing_more_faces_than_memory_allows_is_refused_first(caps
     assert "would take" in err[0] and "--max-memory" in err[0] and "faces" in err[0]
     assert peak < 16 << 20, peak
     assert not (tmp_path / "a.png").exists()
+
+
+# -- volumes by bricks -----------------------------------------------------------------------
+
+def two_shapes(n: int = 96) -> np.ndarray:
+    """A hollow ball and a solid one beside it, with noise: thin walls, occlusion, air."""
+    z, y, x = (np.mgrid[:n, :n, :n].astype(np.float32) + 0.5) / n - 0.5
+    shell = np.sqrt((x - 0.15) ** 2 + y ** 2 + z ** 2)
+    solid = np.sqrt((x + 0.2) ** 2 + (y - 0.1) ** 2 + (z + 0.1) ** 2)
+    data = (1000 * np.clip(1 - np.abs(shell - 0.25) / 0.04, 0, 1) + 800 * (solid < 0.18)
+            + np.random.default_rng(1).normal(0, 20, (n, n, n)))
+    return data.astype(np.float32)
+
+
+def volume_picture(field, options, *, max_brick=None, **overrides):
+    from stipple.render import resolve
+    from stipple.volume import VolumeRenderer
+
+    style, camera = resolve(None, Camera(size=(240, 200), up="z", view=(30.0, 20.0)),
+                            **overrides)
+    with VolumeRenderer(None, style, camera, options, field=field,
+                        max_brick=max_brick) as renderer:
+        renderer.draw()
+        volume_pass = renderer.volume_pass
+        bricks = (len(volume_pass.bricks), volume_pass.brick_count) if volume_pass.bricked \
+            else None
+        return np.asarray(renderer.read()).astype(np.float64) / 255.0, bricks
+
+
+@pytest.fixture(scope="module")
+def shapes_field():
+    from stipple.io.volume import from_array
+    from stipple.volume import prepare_field
+
+    return prepare_field(from_array(two_shapes(), spacing=(1.0, 1.0, 1.25)))
+
+
+@pytest.mark.parametrize("mode, ranges", [("iso", ["500:"]), ("dvr", ["300:=0.2"]),
+                                          ("dvr", [])])
+def test_a_bricked_volume_draws_what_the_whole_one_draws(shapes_field, mode, ranges):
+    from stipple.volume import VolumeOptions
+
+    options = VolumeOptions(mode=mode, ranges=ranges)
+    whole, none = volume_picture(shapes_field, options)
+    bricked, (uploaded, total) = volume_picture(shapes_field, options, max_brick=32)
+    assert none is None and total == 64
+    assert 1 < uploaded < total  # the min/max grid left the bricks of air out
+    assert (whole < 1).mean() > 0.05  # there is a drawing
+    assert abs(whole.mean() - bricked.mean()) < 0.01
+    assert (whole != bricked).mean() < 0.002
+
+
+@pytest.mark.parametrize("mode, ranges", [("iso", ["500:"]), ("dvr", ["300:=0.5"])])
+def test_a_bricked_volumes_silhouettes_are_the_whole_ones(shapes_field, mode, ranges):
+    from stipple.volume import VolumeOptions
+
+    # shade 1 everywhere: the only ink is the outlines
+    flat = dict(silhouettes=True, light=(0, 0, 1), ambient=1.0, diffuse=0.0)
+    options = VolumeOptions(mode=mode, ranges=ranges)
+    whole, _ = volume_picture(shapes_field, options, **flat)
+    bricked, bricks = volume_picture(shapes_field, options, max_brick=32, **flat)
+    lines, bricked_lines = whole < 0.5, bricked < 0.5
+    assert bricks is not None and lines.sum() > 300
+    overlap = (lines & bricked_lines).sum()
+    assert overlap >= 0.95 * lines.sum() and overlap >= 0.95 * bricked_lines.sum()
+
+
+def test_a_volume_beyond_the_drivers_3d_size_is_bricked_not_downsampled(monkeypatch, capsys,
+                                                                        tmp_path):
+    import dataclasses
+    import warnings
+
+    from stipple.cli import main
+    from stipple.gpu import context
+    from stipple.volume import VolumeWarning, render_volume
+
+    path = tmp_path / "shapes.npy"
+    np.save(path, two_shapes(72))
+    common = dict(ranges=["500:"], size=(160, 120), progress=False)
+    full = np.asarray(render_volume(str(path), **common))
+    real = context.capabilities()
+    monkeypatch.setattr(context, "capabilities",
+                        lambda: dataclasses.replace(real, max_3d_texture_size=40))
+    from stipple.passes import volume_pass
+
+    grids = []
+    made = volume_pass.brick_grid
+    monkeypatch.setattr(volume_pass, "brick_grid",
+                        lambda *args: grids.append(made(*args)) or grids[-1])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", VolumeWarning)
+        bricked = np.asarray(render_volume(str(path), **common))
+    assert len(grids) == 1 and len(grids[0]) == 27  # 72 voxels a side in bricks of 32
+    assert all(max(brick.tex_dims) <= 40 for brick in grids[0])
+    assert (full != bricked).mean() < 0.002
+    # --downsample keeps the old way: averaged down to fit, with a warning
+    out = tmp_path / "small.png"
+    assert main(["volume", str(path), "-o", str(out), "--range", "500:", "--size", "160x120",
+                 "--downsample"]) == 0
+    err = capsys.readouterr().err
+    assert "downsampled to 36x36x36" in err
+    small = np.asarray(__import__("PIL.Image", fromlist=["Image"]).open(out))
+    assert (small != full).mean() > 0.05  # a coarser drawing
+
+
+def test_a_texture_the_driver_refuses_is_drawn_by_bricks(monkeypatch, shapes_field):
+    from stipple.passes import volume_pass
+    from stipple.volume import VolumeOptions
+
+    options = VolumeOptions(mode="iso", ranges=["500:"])
+    whole, _ = volume_picture(shapes_field, options)
+    made = volume_pass.VolumePass._texture
+    dims = shapes_field.dims
+    # the driver's GL_OUT_OF_MEMORY for a texture of the whole volume
+    monkeypatch.setattr(volume_pass.VolumePass, "_texture",
+                        lambda self, size: None if tuple(size) == dims else made(self, size))
+    refused, bricks = volume_picture(shapes_field, options)
+    assert bricks is not None
+    assert (whole != refused).mean() < 0.002
+
+
+def test_preparing_a_volume_makes_no_copy_of_it(monkeypatch):
+    from stipple.io.volume import from_array
+    from stipple.volume import field as field_module
+
+    monkeypatch.setattr(field_module, "SLAB_VOXELS", 1 << 18)
+    data = np.random.default_rng(0).normal(0, 300, (128, 256, 256)).astype(np.int16)
+    tracemalloc.start()
+    try:
+        prepared = field_module.prepare_field(from_array(data))
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert prepared.data is data or np.shares_memory(prepared.data, data)
+    # a slab of bricks at a time (ten planes here): a copy of the texels alone would be 1.0
+    assert peak < 0.5 * data.nbytes, peak / data.nbytes
+    texels = field_module.texels_of(data, prepared.value_lo, prepared.value_hi)
+    lo, hi = field_module.brick_min_max(texels)
+    assert np.array_equal(lo, prepared.brick_min) and np.array_equal(hi, prepared.brick_max)
+    assert np.array_equal(prepared.histogram, np.bincount(texels.ravel(), minlength=65536))
+
+
+def test_a_blurred_region_is_that_region_of_the_whole_blur(shapes_field):
+    whole = shapes_field.smoothed(1.0)
+    region = shapes_field.smoothed_region(1.0, (10, 40, 70), (50, 96, 96))
+    shapes_field._cache.pop(("smoothed", 1.0))
+    fresh = shapes_field.smoothed_region(1.0, (10, 40, 70), (50, 96, 96))
+    assert np.array_equal(fresh, whole[70:96, 40:96, 10:50])
+    assert np.array_equal(region, fresh)
+
+
+def test_the_ray_state_copy_compiles_for_desktop_and_webgl2(tmp_path):
+    import shutil
+    import subprocess
+
+    from stipple.gpu.context import get_context
+    from stipple.gpu.programs import build_source, program
+
+    name = "volume/ray_state_copy.glsl"
+    program(get_context(), name)  # raises GPUError if it fails
+    validator = shutil.which("glslangValidator")
+    if validator is None:
+        pytest.skip("glslangValidator (glslang-tools) is not installed: WebGL2 not checked")
+    for stage, suffix in (("vertex", "vert"), ("fragment", "frag")):
+        path = tmp_path / f"copy.{suffix}"
+        path.write_text(build_source(name, stage, "webgl2"))
+        result = subprocess.run([validator, str(path)], capture_output=True, text=True)
+        assert result.returncode == 0, result.stdout + result.stderr

@@ -534,6 +534,12 @@ VOLUME_VARIANTS = [
     {"DVR_MODE": True, "DVR_RAMP": True, "GAMMA_LIGHTING": True},
     {"DVR_MODE": True, "COMPOSITE": True, "SMOOTH_NORMALS": True, "AA_TANGENT": True,
      "AA_SAMPLES": 8},
+    # drawn by texture bricks: a brick's pass and the pass that finishes the pixels
+    {"ISO_MODE": True, "SMOOTH_NORMALS": True, "BRICKED": True, "BRICK_PASS": True},
+    {"ISO_MODE": True, "BRICKED": True, "BRICK_RESOLVE": True, "AA_ANALYTIC": True},
+    {"DVR_MODE": True, "COMPOSITE": True, "BRICKED": True, "BRICK_PASS": True},
+    {"DVR_MODE": True, "DVR_RAMP": True, "BRICKED": True, "BRICK_RESOLVE": True,
+     "AA_TANGENT": True, "AA_SAMPLES": 8},
 ]
 
 

@@ -18,7 +18,7 @@ import click
 
 from . import __version__
 from .animation.options import animation_fields
-from .bench import ANIMATE_CASE, CASES
+from .bench import CASES, EXTRA_CASES
 from .camera import camera_fields
 from .errors import StippleError, UsageError, VolumeWarning
 from .options import option_flag
@@ -271,8 +271,14 @@ VOLUME_EXAMPLES = """Examples:
 """ + EXIT_CODES_HELP
 
 
+DOWNSAMPLE_OPTION = click.option(
+    "--downsample", is_flag=True, default=False,
+    help="block-average a volume with a side beyond the driver's 3D texture size down to fit, "
+         "instead of drawing it by bricks at full resolution")
+
+
 @app.command("volume", cls=GroupedCommand, epilog=VOLUME_EXAMPLES, groups=(
-    ("Input", ("shape", "dtype", "endian", "spacing", "series", "max_memory")),
+    ("Input", ("shape", "dtype", "endian", "spacing", "series", "max_memory", "downsample")),
     ("Range: which values are drawn, and how", tuple(volume_fields())),
     ("Camera", CAMERA_GROUP),
     ("Look", LOOK_GROUP),
@@ -289,13 +295,14 @@ VOLUME_EXAMPLES = """Examples:
               help="voxel size in mm (for .npy and raw; replaces a header's own)")
 @click.option("--series", default=None, metavar="UID",
               help="DICOM folders with several series: the SeriesInstanceUID to draw")
+@DOWNSAMPLE_OPTION
 @_field_options(volume_fields())
 @_field_options(style_fields(), skip=("shading", "flat"))
 @_field_options(camera_fields(), defaults={"up": "z"})
 def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str | None,
                    shape: str | None, dtype: str | None, endian: str, spacing: str | None,
                    series: str | None, quiet: bool, max_memory: str | None,
-                   **options: Any):
+                   downsample: bool, **options: Any):
     """Render a scalar volume (NRRD, NIfTI, a DICOM folder or file, .npy/.npz, raw) as a
     stipple drawing: an iso surface (--mode iso) or direct volume rendering (--mode dvr) over
     the scalar ranges given with --range. Scans are drawn in their LPS frame with --up z by
@@ -312,7 +319,8 @@ def volume_command(volume: Path, output: Path, style_name: str | None, dpi: str 
     with Progress(False if quiet else None) as progress, _volume_warnings_to(progress):
         image = render_volume(volume, style_name, dpi=resolution, shape=_shape(shape),
                               dtype=dtype, endian=endian, spacing=voxel_size, series=series,
-                              progress=progress, max_memory=budget, **_overrides(options))
+                              progress=progress, max_memory=budget, downsample=downsample,
+                              **_overrides(options))
     image.save(output, dpi=resolution)
     click.echo(str(output))
 
@@ -329,7 +337,7 @@ ANIMATE_EXAMPLES = """Examples:
 
 
 @app.command("animate", cls=GroupedCommand, epilog=ANIMATE_EXAMPLES, groups=(
-    ("Input", ("shape", "dtype", "endian", "spacing", "series", "max_memory")),
+    ("Input", ("shape", "dtype", "endian", "spacing", "series", "max_memory", "downsample")),
     ("Motion", tuple(animation_fields())),
     ("Range (volumes): which values are drawn, and how", tuple(volume_fields())),
     ("Camera: the first frame's", CAMERA_GROUP),
@@ -364,6 +372,7 @@ ANIMATE_EXAMPLES = """Examples:
               help="voxel size in mm (for .npy and raw; replaces a header's own)")
 @click.option("--series", default=None, metavar="UID",
               help="DICOM folders with several series: the SeriesInstanceUID to draw")
+@DOWNSAMPLE_OPTION
 @_field_options(animation_fields())
 @_field_options(volume_fields())
 @_field_options(style_fields())
@@ -371,7 +380,8 @@ ANIMATE_EXAMPLES = """Examples:
 def animate_command(source: Path, output: str, style_name: str | None, dpi: str | None,
                     workers: str, depth: bool, quiet: bool, max_memory: str | None,
                     shape: str | None, dtype: str | None, endian: str | None,
-                    spacing: str | None, series: str | None, **options: Any):
+                    spacing: str | None, series: str | None, downsample: bool,
+                    **options: Any):
     """Animate a mesh or a volume (the kind found from the file's format): a turntable about
     the --up axis (--orbit, --elevation-to, --zoom-to) or a camera path of keyframes (--path),
     written as a video or as PNG frames. Every render and volume flag applies."""
@@ -385,7 +395,8 @@ def animate_command(source: Path, output: str, style_name: str | None, dpi: str 
     budget = _max_memory(max_memory)
     given = _overrides(options)
     loading = {"shape": _shape(shape), "dtype": dtype, "spacing": None if spacing is None
-               else parse_vector(spacing, 3, "--spacing"), "series": series}
+               else parse_vector(spacing, 3, "--spacing"), "series": series,
+               "downsample": downsample or None}
     if endian is not None:
         if endian not in ("little", "big"):
             raise UsageError(f"--endian must be little or big, got {endian!r}")
@@ -508,11 +519,14 @@ def styles_command():
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
               help="also write the JSON here")
 @click.option("--case", "case", default="all", show_default=True,
-              type=click.Choice(CASES + (ANIMATE_CASE, "all")),
+              type=click.Choice(CASES + EXTRA_CASES + ("all",)),
               help="the built-in bunny, a 1.3-million-triangle icosphere, the stent CT "
                    "(iso and dvr), a generated 512^3 16-bit volume, or all of these; animate: "
                    "a 120-frame bunny turntable to MP4 and GIF at 800x600 and 1600x1200 with "
-                   "one and two workers (--size and --repeat do not apply)")
+                   "one and two workers (--size and --repeat do not apply); scale: a "
+                   "10.5-million-triangle mesh from arrays and a 1024x1024x512 16-bit volume, "
+                   "first and later frames and peak memory (--repeat does not apply); scale50: "
+                   "the mesh at 52 million triangles")
 @_quiet_option
 def bench_command(repeat: int, size: str, output: Path | None, case: str, quiet: bool):
     """Time the render modes (JSON with medians, spreads and ratios)."""

@@ -40,7 +40,7 @@ def camera_views(options: AnimationOptions, camera: Camera, light) -> list[View]
 
 # -- what is drawn -----------------------------------------------------------------------------
 
-VOLUME_LOADING = ("shape", "dtype", "endian", "spacing", "series")
+VOLUME_LOADING = ("shape", "dtype", "endian", "spacing", "series", "downsample")
 
 
 def scene_kind(source: Any) -> str:
@@ -68,14 +68,15 @@ def default_camera(kind: str) -> Camera:
 def load_scene(source: Any, kind: str | None = None, volume_options=None, *,
                max_memory: Any = None, **loading: Any) -> Scene:
     """A Scene from a mesh or volume file path, or an object ``render`` or ``render_volume``
-    takes; ``loading`` holds the volume loaders' ``shape``, ``dtype``, ``endian``, ``spacing``
-    and ``series``; ``max_memory`` the memory budget files are checked against
+    takes; ``loading`` holds the volume loaders' ``shape``, ``dtype``, ``endian``, ``spacing``,
+    ``series`` and ``downsample``; ``max_memory`` the memory budget files are checked against
     (``stipple.limits``)."""
     from ..io.mesh import load_mesh
 
     kind = kind or scene_kind(source)
     if kind == "mesh":
-        given = sorted(k for k, v in loading.items() if v is not None and k != "endian")
+        given = sorted(k for k, v in loading.items()
+                       if v not in (None, False) and k != "endian")
         if given or loading.get("endian", "little") != "little":
             raise UsageError(f"{given[0] if given else 'endian'} describes volume files; "
                              f"{source} is a mesh")
@@ -180,8 +181,9 @@ def animate(source: Any, style: Style | str | None = None, camera: Camera | None
         from ..volume import VolumeOptions
 
         volume_options = VolumeOptions().replace(**volume_changes)
-    elif any(v is not None for k, v in loading.items() if k != "endian"):
-        given = sorted(k for k, v in loading.items() if v is not None and k != "endian")
+    elif any(v not in (None, False) for k, v in loading.items() if k != "endian"):
+        given = sorted(k for k, v in loading.items()
+                       if v not in (None, False) and k != "endian")
         raise UsageError(f"{given[0]!r} describes volume files; the input is a mesh")
     return Animation(source, style, views, options.fps, dpi, kind=kind,
                      volume_options=volume_options, loading=loading, max_memory=max_memory)

@@ -13,3 +13,5 @@ SMOOTHED = 4      # the blurred copy normals are taken from
 SOURCE = 4        # a resolve's input colour (post passes only: never beside SMOOTHED)
 NORMAL = 5        # G-buffer normal and view depth
 DEPTH = 6         # G-buffer depth
+RAY_STATE = 7     # a bricked volume's rays: what they gathered so far (volume pass only)
+RAY_GRADIENT = 8

@@ -8,6 +8,7 @@ from typing import Any
 
 from ..camera import Camera
 from ..errors import UsageError
+from ..gpu import context
 from ..image import StippleImage
 from ..progress import Progress, progress_for
 from ..render import check_dpi, draw, resolve
@@ -21,7 +22,8 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
                   *, dpi: float | None = None, options: VolumeOptions | None = None,
                   shape=None, dtype=None, endian: str = "little", spacing=None,
                   series: str | None = None, progress: bool | Progress | None = None,
-                  max_memory: Any = None, **overrides: Any) -> StippleImage:
+                  max_memory: Any = None, downsample: bool = False,
+                  **overrides: Any) -> StippleImage:
     """Render a scalar volume as a stipple drawing.
 
     ``source`` is a volume file (NRRD, NIfTI, DICOM file or folder, .npy/.npz, raw with
@@ -34,7 +36,9 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
     Volumes are placed in their LPS patient frame, and the camera's up axis defaults to z
     (superior), so the default view looks at a scan from the front. ``max_memory`` (bytes, or
     ``"4G"``) replaces the memory budget a load and its render are checked against before
-    anything is allocated (``stipple.limits``). ``progress`` (default: when
+    anything is allocated (``stipple.limits``). A volume beyond the driver's 3D texture size
+    (or too large for one texture) is drawn by bricks at full resolution; ``downsample=True``
+    block-averages one with a side beyond that size down to fit instead, with a warning. ``progress`` (default: when
     stderr is a terminal; or a ``stipple.progress.Progress`` to report to) shows how far the
     load and the render are, for runs that take more than a couple of seconds.
     """
@@ -46,15 +50,18 @@ def render_volume(source: Any, style: Style | str | None = None, camera: Camera 
     check_dpi(dpi)
     with progress_for(progress) as shown:
         field = as_field(source, shape=shape, dtype=dtype, endian=endian, spacing=spacing,
-                         series=series, max_memory=max_memory, progress=shown)
+                         series=series, max_memory=max_memory, progress=shown,
+                         downsample=downsample)
         return draw(VolumeScene(field, options), style, camera, dpi, progress=shown)
 
 
 def as_field(source: Any, *, shape=None, dtype=None, endian: str = "little", spacing=None,
              series: str | None = None, max_memory: Any = None,
-             progress: bool | Progress | None = False) -> ScalarField:
+             progress: bool | Progress | None = False,
+             downsample: bool = False) -> ScalarField:
     """A ``ScalarField`` from anything ``as_volume`` takes (loaded and prepared), or a
-    ScalarField as it is."""
+    ScalarField as it is. ``downsample``: block-average a volume with a side beyond the
+    driver's 3D texture size down to fit (instead of drawing it by bricks)."""
     if isinstance(source, ScalarField):
         if any(v is not None for v in (shape, dtype, spacing, series)):
             raise UsageError("shape, dtype, spacing and series describe a volume to load; "
@@ -65,7 +72,8 @@ def as_field(source: Any, *, shape=None, dtype=None, endian: str = "little", spa
             volume = as_volume(source, shape=shape, dtype=dtype, endian=endian,
                                spacing=spacing, series=series, max_memory=max_memory)
         with shown.task("preparing the volume"):
-            return prepare_field(volume, max_memory=max_memory)
+            limit = context.capabilities().max_3d_texture_size if downsample else None
+            return prepare_field(volume, max_size=limit, max_memory=max_memory)
 
 
 def _name(source: Any) -> str:

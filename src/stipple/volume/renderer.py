@@ -13,7 +13,7 @@ from ..passes.volume_pass import VolumePass
 from ..render import Renderer
 from ..style import Style
 from .field import ScalarField, as_volume, prepare_field
-from .mapping import drawn_extent, occupancy, resolve_mapping
+from .mapping import drawn_bricks, drawn_extent, occupancy, resolve_mapping
 from .options import VolumeOptions
 
 
@@ -23,10 +23,13 @@ class VolumeRenderer(Renderer):
 
     def __init__(self, volume: Any, style: Style, camera: Camera,
                  options: VolumeOptions | None = None, dpi: float | None = None, *,
-                 field: ScalarField | None = None, skip_empty: bool = True):
+                 field: ScalarField | None = None, skip_empty: bool = True,
+                 max_brick: int | None = None):
         """``field`` reuses a prepared ScalarField (several views or modes of one volume);
         ``skip_empty=False`` samples every brick (to measure what empty-space skipping saves:
-        the picture is the same)."""
+        the picture is the same); ``max_brick`` caps the voxels a side of one 3D texture below
+        the driver's limit (a larger volume is drawn by texture bricks, as it is where the
+        driver cannot hold it whole)."""
         self.options = options = options if options is not None else VolumeOptions()
         self.field = field if field is not None else prepare_field(as_volume(volume))
         self.mapping = resolve_mapping(options, self.field)
@@ -40,10 +43,10 @@ class VolumeRenderer(Renderer):
         self.volume_pass = VolumePass(
             self.ctx, self.field, style, occupancy=np.where(sampled, 255, 0).astype(np.uint8),
             box=self.box, mode=options.mode, composite=options.composite,
-            smoothed=self.field.smoothed(options.smooth) if options.smooth > 0 else None,
-            ranges=self.mapping.texel_ranges(self.field),
+            smooth=options.smooth, ranges=self.mapping.texel_ranges(self.field),
             ramp=self.mapping.texel_ramp(self.field), opacity=options.opacity,
-            step=options.step)
+            step=options.step, drawn=drawn_bricks(self.field, self.mapping),
+            max_brick=max_brick)
 
     def scene_pass(self):
         return self.volume_pass
@@ -63,17 +66,19 @@ class VolumeRenderer(Renderer):
 
 class VolumeScene:
     """A volume made ready to draw (a ``ScalarField``) and the options that map its scalars.
-    ``skip_empty=False`` samples every brick (to measure what empty-space skipping saves)."""
+    ``skip_empty=False`` samples every brick (to measure what empty-space skipping saves);
+    ``max_brick`` as for ``VolumeRenderer``."""
 
     def __init__(self, field: ScalarField, options: VolumeOptions | None = None, *,
-                 skip_empty: bool = True):
+                 skip_empty: bool = True, max_brick: int | None = None):
         self.field = field
         self.options = options if options is not None else VolumeOptions()
         self.skip_empty = skip_empty
+        self.max_brick = max_brick
 
     def default_camera(self) -> Camera:
         return Camera(up="z")
 
     def renderer(self, style: Style, camera: Camera, dpi: float | None = None) -> Renderer:
         return VolumeRenderer(None, style, camera, self.options, dpi, field=self.field,
-                              skip_empty=self.skip_empty)
+                              skip_empty=self.skip_empty, max_brick=self.max_brick)

@@ -17,6 +17,17 @@
 //
 // Empty space is skipped brick by brick: t_bricks holds one texel per brick (1: the brick may
 // hold something this mode draws, 0: nothing), from a min/max grid computed on the CPU.
+//
+// BRICKED: a volume too large for one 3D texture is drawn by texture bricks, each its own
+// texture holding a core of voxels and an apron around it. The bricks are walked front to back,
+// one pass (BRICK_PASS) per brick over the part of the proxy box inside its core, and each
+// ray's state is carried from brick to brick in t_ray_state and t_ray_gradient; BRICK_RESOLVE
+// then reads what the rays gathered and finishes every pixel as the unbricked pass does.
+// Samples stay on the one lattice of the whole ray (from the proxy box's entry), so the picture
+// is the unbricked one. In iso a brick examines every step that touches its core (the apron
+// serves the samples beyond it) and keeps its first hit; a ray that has hit is done. In dvr each
+// sample belongs to the brick whose core holds it (the normal of a ray that never reaches half
+// opacity is then its opacity-weighted mean gradient); a ray at full opacity is done.
 
 #include "lib/lighting.glsl"
 #include "lib/stipple.glsl"
@@ -32,12 +43,20 @@ uniform mat4 u_model_view;       // object -> camera
 uniform mat4 u_tex_to_object;    // texture coordinates -> object (unit cube)
 uniform vec3 u_box_min;          // the proxy box, in texture coordinates
 uniform vec3 u_box_max;
+#if defined BRICKED
+uniform vec3 u_core_min;         // the brick's core, in the whole volume's texture coordinates
+uniform vec3 u_core_max;         // (beyond 0 and 1 where the core reaches the volume's faces)
+#endif
 
 #if defined VERTEX_SHADER
 layout(location = 0) in vec3 a_position;  // a corner of [0, 1]^3
 
 void main() {
+#if defined BRICKED
+    vec3 tex = mix(max(u_box_min, u_core_min), min(u_box_max, u_core_max), a_position);
+#else
     vec3 tex = mix(u_box_min, u_box_max, a_position);
+#endif
     gl_Position = u_mvp * (u_tex_to_object * vec4(tex, 1.0));
 }
 #endif
@@ -63,13 +82,40 @@ uniform sampler3D t_volume;       // normalised scalar, trilinear
 uniform sampler3D t_smoothed;     // the same, blurred: normals without the scan's noise
 #endif
 uniform sampler3D t_bricks;       // occupancy, one texel per brick
+#if defined BRICKED
+uniform vec3 u_brick_scale;       // the whole volume's texture coordinates -> the brick's
+uniform vec3 u_brick_offset;
+#endif
+#if defined BRICK_PASS || defined BRICK_RESOLVE
+uniform sampler2D t_ray_state;    // dvr, per pixel: accumulated opacity, shade, paper, sum w t
+uniform sampler2D t_ray_gradient; // dvr: gradient (see BRICK_PASS), t at half opacity or -1;
+                                  // iso: the hit's normal, its t or -1
+#endif
 
 layout(location = 0) out vec4 o_colour;
 layout(location = 1) out vec4 o_normal;
 
-float scalar_at(vec3 tex) {
-    return texture(t_volume, tex).r;
+// Where a texture coordinate of the whole volume lies in the texture bound: the brick's, with
+// its apron, when drawn by bricks.
+vec3 volume_coord(vec3 tex) {
+#if defined BRICKED
+    return tex * u_brick_scale + u_brick_offset;
+#else
+    return tex;
+#endif
 }
+
+float scalar_at(vec3 tex) {
+    return texture(t_volume, volume_coord(tex)).r;
+}
+
+#if defined BRICKED
+// Whether a sample belongs to this brick (half-open cores: a sample on a shared face is one
+// brick's only).
+bool in_core(vec3 tex) {
+    return all(greaterThanEqual(tex, u_core_min)) && all(lessThan(tex, u_core_max));
+}
+#endif
 
 bool brick_occupied(vec3 tex) {
     ivec3 brick = clamp(ivec3(floor(tex * u_dims / u_brick_size)), ivec3(0), u_brick_count - 1);
@@ -88,12 +134,20 @@ float brick_exit(vec3 tex, vec3 origin, vec3 inv_dir) {
 
 float gradient_source(vec3 tex) {
 #if defined SMOOTH_NORMALS
-    return texture(t_smoothed, tex).r;
+    return texture(t_smoothed, volume_coord(tex)).r;
 #else
-    return texture(t_volume, tex).r;
+    return texture(t_volume, volume_coord(tex)).r;
 #endif
 }
 
+#if defined BRICK_RESOLVE
+// The rays were walked by the bricks' passes: the gradient they kept for this pixel.
+vec3 stored_gradient = vec3(0.0);
+
+vec3 gradient_at(vec3 tex) {
+    return stored_gradient;
+}
+#else
 // Central differences over one voxel, as a covector in texture coordinates.
 vec3 gradient_at(vec3 tex) {
     vec3 h = 1.0 / u_dims;
@@ -104,6 +158,7 @@ vec3 gradient_at(vec3 tex) {
                 gradient_source(tex + dy) - gradient_source(tex - dy),
                 gradient_source(tex + dz) - gradient_source(tex - dz)) * (0.5 * u_dims);
 }
+#endif
 
 // Camera-space unit normal facing the viewer; ``fallback`` where the gradient vanishes.
 vec3 facing_normal(vec3 covector, vec3 view_dir, vec3 fallback) {
@@ -215,12 +270,72 @@ void main() {
     float prev_t = t_enter;
 #endif
 
+    float hit_t = 0.0;  // where along the ray the hit is
+#if defined BRICK_RESOLVE
+    // what the bricks' passes gathered along the ray
+    vec4 state = texelFetch(t_ray_state, ivec2(gl_FragCoord.xy), 0);
+    vec4 state_gradient = texelFetch(t_ray_gradient, ivec2(gl_FragCoord.xy), 0);
+#if defined DVR_MODE
+    accumulated = state.x;
+    shade_sum = state.y;
+#if defined COMPOSITE
+    paper_sum = state.z;
+#endif
+    weighted_pos = accumulated * origin + state.w * dir;
+    half_found = state_gradient.w >= 0.0;
+    half_tex = origin + state_gradient.w * dir;
+    stored_gradient = state_gradient.xyz;
+#else
+    hit = state_gradient.w >= 0.0;
+    hit_tex = origin + state_gradient.w * dir;
+    if (hit) {
+        normal = state_gradient.xyz;
+    }
+#endif
+#else
     int k = 0;
+    float t_stop = t_leave;  // the last sample's place
+#if defined BRICKED
+    // the part of the ray in this brick's core, a step more either side in iso (the steps
+    // that cross its faces); the lattice is the whole ray's
+    vec3 ca = (u_core_min - origin) * inv_dir;
+    vec3 cb = (u_core_max - origin) * inv_dir;
+    vec3 cmin = min(ca, cb);
+    vec3 cmax = max(ca, cb);
+    float seg_enter = max(max(max(cmin.x, cmin.y), cmin.z), t_enter);
+    float seg_leave = min(min(cmax.x, cmax.y), cmax.z);
+    k = max(0, int(floor((seg_enter - t_enter) / dt)) - 1);
+    t_stop = min(t_leave, seg_leave + dt);
+#endif
+#if defined BRICK_PASS
+    // where earlier bricks left the ray
+    vec4 state = texelFetch(t_ray_state, ivec2(gl_FragCoord.xy), 0);
+    vec4 state_gradient = texelFetch(t_ray_gradient, ivec2(gl_FragCoord.xy), 0);
+#if defined DVR_MODE
+    accumulated = state.x;
+    shade_sum = state.y;
+#if defined COMPOSITE
+    paper_sum = state.z;
+#endif
+    float weighted_t = state.w;
+    // the opacity-weighted sum of gradients until half opacity, then the gradient there
+    vec3 gradient_sum = state_gradient.xyz;
+    half_found = state_gradient.w >= 0.0;
+    float half_t = state_gradient.w;
+    if (accumulated >= 0.99) {
+        discard;  // the ray ended in an earlier brick: its state stays
+    }
+#else
+    if (state_gradient.w >= 0.0) {
+        discard;  // an earlier brick found the surface
+    }
+#endif
+#endif
     float brick_end = -1.0;  // where the ray leaves the brick it is in
     bool occupied = true;
     for (int i = 0; i < u_max_steps; ++i) {
         float t = t_enter + float(k) * dt;
-        if (t > t_leave) {
+        if (t > t_stop) {
             break;
         }
         vec3 p = origin + t * dir;
@@ -230,11 +345,16 @@ void main() {
         }
         float v = scalar_at(p);
 #if defined DVR_MODE
+#if defined BRICKED
+        float alpha = in_core(p) ? opacity_of(v) : 0.0;  // each sample is one brick's
+#else
         float alpha = opacity_of(v);
+#endif
         if (alpha > 0.0) {
             float a = 1.0 - pow(1.0 - min(alpha, 0.9999), step_voxels);
             float w = (1.0 - accumulated) * a;
-            vec3 n = facing_normal(gradient_at(p), view_dir, -view_dir);
+            vec3 g = gradient_at(p);
+            vec3 n = facing_normal(g, view_dir, -view_dir);
             float s = illumination(n);
             shade_sum += w * s;
 #if defined COMPOSITE
@@ -242,11 +362,21 @@ void main() {
             paper_sum += w * tone_test(solid_noise(object_pos), s);
 #endif
             weighted_pos += w * p;
+#if defined BRICK_PASS
+            weighted_t += w * t;
+            if (!half_found) {
+                gradient_sum += w * g;
+            }
+#endif
             if (!half_found && accumulated + w >= 0.5) {
                 // where within this step the opacity reaches one half
                 float f = (0.5 - accumulated) / w;
                 half_tex = origin + (t + (f - 0.5) * dt) * dir;
                 half_found = true;
+#if defined BRICK_PASS
+                half_t = t + (f - 0.5) * dt;
+                gradient_sum = gradient_at(half_tex);
+#endif
             }
             accumulated += w;
             if (accumulated >= 0.99) {
@@ -255,10 +385,17 @@ void main() {
         }
 #else
         if (i == 0) {
-            if (in_ranges(v)) {
+#if defined BRICKED
+            // the cut face is the brick's that holds the ray's first sample
+            bool cut = k == 0 && in_core(p) && in_ranges(v);
+#else
+            bool cut = in_ranges(v);
+#endif
+            if (cut) {
                 // the data is cut by the box (or the near plane): draw the cut face
                 hit = true;
                 hit_tex = p;
+                hit_t = t;
                 vec3 face = u_covector_to_camera * entry_face;
                 normal = length(face) > 0.0 ? normalize(face) : -view_dir;
                 break;
@@ -283,6 +420,7 @@ void main() {
                 float th = ta0 + (tb0 - ta0) * clamp(fa / (fa - fb), 0.0, 1.0);
                 hit = true;
                 hit_tex = origin + th * dir;
+                hit_t = th;
                 normal = facing_normal(gradient_at(hit_tex), view_dir, -view_dir);
                 break;
             }
@@ -299,6 +437,25 @@ void main() {
         }
         k = next;
     }
+#endif
+#if defined BRICK_PASS
+    // the ray as this brick leaves it, for the next brick behind and for BRICK_RESOLVE
+#if defined DVR_MODE
+#if defined COMPOSITE
+    o_colour = vec4(accumulated, shade_sum, paper_sum, weighted_t);
+#else
+    o_colour = vec4(accumulated, shade_sum, 0.0, weighted_t);
+#endif
+    o_normal = vec4(gradient_sum, half_found ? half_t : -1.0);
+#else
+    if (!hit) {
+        discard;  // nothing here: the state stays
+    }
+    o_colour = vec4(0.0);
+    o_normal = vec4(normal, hit_t);
+#endif
+    return;
+#endif
 
 #if defined DVR_MODE
     hit = accumulated > 0.004;
