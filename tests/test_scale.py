@@ -476,3 +476,50 @@ def test_the_ray_state_copy_compiles_for_desktop_and_webgl2(tmp_path):
         path.write_text(build_source(name, stage, "webgl2"))
         result = subprocess.run([validator, str(path)], capture_output=True, text=True)
         assert result.returncode == 0, result.stdout + result.stderr
+
+
+# -- the scale bench -------------------------------------------------------------------------
+
+def test_the_scale_bench_measures_a_small_scan_and_volume_in_fresh_processes():
+    """The scale case at a small size: the frames of the mesh from arrays (nothing uploaded
+    after the first), the memory it added over its raw arrays (at least the driver's copies of
+    the positions, normals and triangles it made), the volume in both modes drawn whole at full
+    resolution, and each target judged on the figure reported beside it."""
+    from stipple.bench import SCALE_TARGETS, bench_scale
+
+    result = bench_scale("scale", (96, 72), subdivisions=6, volume_shape=(24, 40, 48))
+    mesh = result["mesh_run"]
+    assert mesh["triangles"] == 2 * 20 * 4 ** 6 and mesh["vertices"] == 2 * (10 * 4 ** 6 + 2)
+    assert mesh["raw_bytes"] == mesh["triangles"] * 12 + mesh["vertices"] * 12
+    assert mesh["uploads_after_first_frame"] == 0
+    assert mesh["first_frame_s"] >= mesh["load_s"] + mesh["upload_s"] - 0.002
+    assert len(mesh["later_frames_s"]) == 3 and all(t > 0 for t in mesh["later_frames_s"])
+    assert mesh["peak_added_bytes"] > mesh["vertices"] * 24 + mesh["triangles"] * 12
+    assert mesh["memory_ratio"] == pytest.approx(mesh["peak_added_bytes"] / mesh["raw_bytes"],
+                                                 abs=1e-3)
+    assert [run["mode"] for run in result["volume_runs"]] == ["iso", "dvr"]
+    for run in result["volume_runs"]:
+        assert run["voxels"] == "48x40x24 int16" and run["raw_bytes"] == 48 * 40 * 24 * 2
+        assert run["downsampled"] == [1, 1, 1] and run["bricked"] is False
+        assert run["later_frame_s"] > 0 and run["peak_added_bytes"] > 0
+    met = result["met"]
+    assert met["first_frame_s"] == (mesh["first_frame_s"] <= SCALE_TARGETS["first_frame_s"])
+    assert met["mesh_memory_ratio"] == (mesh["memory_ratio"] <= 3.0)
+    assert set(met) == {"first_frame_s", "later_frame_s", "mesh_memory_ratio",
+                        "volume_iso_memory_ratio", "volume_dvr_memory_ratio"}
+
+
+def test_a_scale_run_the_memory_cannot_hold_is_reported_skipped(capsys, monkeypatch):
+    """With 64 MiB available the 50-million-triangle case is not attempted: the JSON says why,
+    judges no target, and the command succeeds."""
+    import json
+
+    from stipple import limits
+    from stipple.cli import main
+
+    monkeypatch.setattr(limits, "available_memory", lambda: 64 << 20)
+    assert main(["bench", "--case", "scale50", "--size", "64x48", "--quiet"]) == 0
+    (case,) = json.loads(capsys.readouterr().out)["cases"]
+    assert case["mesh_run"]["skipped"].startswith("needs about ")
+    assert "0.1 GiB available" in case["mesh_run"]["skipped"]
+    assert case["met"] == {} and "volume_runs" not in case

@@ -279,9 +279,316 @@ def bench_volume(case: str, size: tuple[int, int], repeat: int,
             "targets": targets, "stipple_added": "t_stipple / t_plain - 1, per mode"}
 
 
+# -- scale: a scan of ten million triangles, a gigabyte volume ----------------------------------
+
+SCALE_CASE = "scale"
+SCALE50_CASE = "scale50"
+# Two icospheres of 20 * 4^9 = 5,242,880 triangles: 10,485,760 triangles, 189 MB of float32
+# vertices and int32 faces. scale50: ten of them side by side, 52,428,800 triangles.
+SCALE_SUBDIVISIONS = 9
+SCALE_SPHERES = {SCALE_CASE: 2, SCALE50_CASE: 10}
+SCALE_VOLUME = (512, 1024, 1024)  # [z, y, x] int16: 1 GiB
+SCALE_VIEWS = ((40.0, 20.0), (120.0, -10.0), (250.0, 35.0))  # the later frames' views
+# Targets on llvmpipe, 2 cores, 1600x1200 (issue 13): the first frame from arrays, a later
+# frame after a camera change, the memory added over the raw arrays; volumes: the memory
+# added over the raw voxels.
+SCALE_TARGETS = {"first_frame_s": 8.0, "later_frame_s": 2.0, "mesh_memory_ratio": 3.0,
+                 "volume_memory_ratio": 2.5}
+
+
+def scale_mesh_arrays(spheres: int, subdivisions: int = SCALE_SUBDIVISIONS) -> tuple:
+    """``spheres`` icospheres of ``subdivisions`` in a row, as float32 vertices and int32
+    faces (one sphere made by trimesh, the others translated copies of it)."""
+    import numpy as np
+    import trimesh
+
+    sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
+    vertices = np.asarray(sphere.vertices, dtype=np.float32)
+    faces = np.asarray(sphere.faces, dtype=np.int32)
+    del sphere
+    all_vertices = np.empty((spheres * len(vertices), 3), dtype=np.float32)
+    all_faces = np.empty((spheres * len(faces), 3), dtype=np.int32)
+    for k in range(spheres):
+        all_vertices[k * len(vertices):(k + 1) * len(vertices)] = vertices + [2.2 * k, 0, 0]
+        all_faces[k * len(faces):(k + 1) * len(faces)] = faces + k * len(vertices)
+    return all_vertices, all_faces
+
+
+def scale_volume(shape: tuple[int, int, int] = SCALE_VOLUME):
+    """A CT-like int16 volume [z, y, x] like ``generated_volume``'s, in voxel units of its x
+    side: a hollow ball (1200) cut by the z faces, a bar (800) and noise (sigma 30)."""
+    import numpy as np
+
+    nz, ny, nx = shape
+    data = np.empty(shape, dtype=np.int16)
+    y, x = (np.mgrid[:ny, :nx].astype(np.float32) + 0.5)
+    x, y = x / nx - 0.5, y / nx - 0.5 * ny / nx
+    rng = np.random.default_rng(4)
+    bar = ((np.abs(x - 0.1) < 0.05) & (np.abs(y) < 0.05)) * np.float32(800.0)
+    for z in range(nz):
+        zz = (z + 0.5) / nx - 0.5 * nz / nx
+        r = np.sqrt(x * x + y * y + zz * zz)
+        shell = np.clip(1.0 - np.abs(r - 0.35) / 0.03, 0.0, 1.0) * np.float32(1200.0)
+        data[z] = shell + bar + rng.standard_normal((ny, nx), dtype=np.float32) * 30
+    return data
+
+
+def _memory_status() -> dict[str, int] | None:
+    """This process's resident and peak resident bytes (Linux), or None."""
+    try:
+        values = {}
+        with open("/proc/self/status", encoding="ascii") as status:
+            for line in status:
+                key, _, rest = line.partition(":")
+                if key in ("VmRSS", "VmHWM"):
+                    values[key] = int(rest.split()[0]) * 1024
+        return values if len(values) == 2 else None
+    except OSError:
+        return None
+
+
+def _reset_peak() -> bool:
+    """Start the peak resident size afresh (Linux: /proc/self/clear_refs)."""
+    try:
+        with open("/proc/self/clear_refs", "w", encoding="ascii") as refs:
+            refs.write("5")
+        return True
+    except OSError:
+        return False
+
+
+def _measure_mesh(path: str, size: tuple[int, int]) -> dict:
+    """In a fresh process: the first frame of the arrays at ``path`` (load, upload, draw, read
+    back, as ``stipple.render`` does), later frames after camera changes, the memory added."""
+    import numpy as np
+
+    from .io.mesh import load_mesh
+
+    with np.load(path) as archive:
+        vertices, faces = archive["vertices"], archive["faces"]
+    style, camera = resolve("stipple", Camera(size=size))
+    with MeshScene(bunny()).renderer(style, camera) as warm:  # compile the programs first
+        warm.draw()
+        warm.read()
+    import gc
+
+    gc.collect()
+    peak_known = _reset_peak()
+    before = _memory_status()
+    start = time.perf_counter()
+    mesh = load_mesh((vertices, faces))
+    loaded = time.perf_counter()
+    renderer = MeshScene(mesh).renderer(style, camera)
+    uploaded = time.perf_counter()
+    renderer.draw()
+    renderer.read()
+    first = time.perf_counter()
+    writes = []
+    for buffer in (renderer.surface.positions, renderer.surface.normals, renderer.surface.ibo):
+        buffer.write = lambda *args, **kwargs: writes.append(1)  # nothing may upload again
+    later = []
+    for view in SCALE_VIEWS:
+        renderer.set_camera(camera.replace(view=view))
+        t0 = time.perf_counter()
+        renderer.draw()
+        renderer.finish()
+        later.append(time.perf_counter() - t0)
+    after = _memory_status()
+    renderer.release()
+    raw = vertices.nbytes + faces.nbytes
+    result = {"triangles": int(len(faces)), "vertices": int(len(vertices)),
+              "raw_bytes": int(raw), "first_frame_s": round(first - start, 3),
+              "load_s": round(loaded - start, 3), "upload_s": round(uploaded - loaded, 3),
+              "first_draw_and_read_s": round(first - uploaded, 3),
+              "later_frames_s": [round(t, 3) for t in later],
+              "later_frame_s": round(statistics.median(later), 3),
+              "uploads_after_first_frame": len(writes)}
+    if peak_known and before and after:
+        added = after["VmHWM"] - before["VmRSS"]
+        result.update(peak_added_bytes=int(added), memory_ratio=round(added / raw, 3))
+    return result
+
+
+def _measure_volume(path: str, mode: str, size: tuple[int, int]) -> dict:
+    """In a fresh process: the first frame of the volume at ``path`` in ``mode`` (prepare,
+    upload, draw, read back), later frames after camera changes, the memory added."""
+    import numpy as np
+
+    from .io.volume import from_array
+    from .volume import VolumeOptions, VolumeScene, prepare_field
+
+    data = np.load(path)
+    options = VolumeOptions(mode=mode, ranges={"iso": ["600:"], "dvr": ["300:=0.3"]}[mode])
+    style, camera = resolve("stipple", Camera(size=size, up="z"))
+    small = prepare_field(from_array(scale_volume((32, 32, 32)), source="generated"))
+    with VolumeScene(small, options).renderer(style, camera) as warm:  # compile the programs
+        warm.draw()
+        warm.read()
+    del small
+    import gc
+
+    gc.collect()
+    peak_known = _reset_peak()
+    before = _memory_status()
+    start = time.perf_counter()
+    field = prepare_field(from_array(data, source="generated"))
+    prepared = time.perf_counter()
+    renderer = VolumeScene(field, options).renderer(style, camera)
+    uploaded = time.perf_counter()
+    renderer.draw()
+    renderer.read()
+    first = time.perf_counter()
+    later = []
+    for view in SCALE_VIEWS[:2]:
+        renderer.set_camera(camera.replace(view=view))
+        t0 = time.perf_counter()
+        renderer.draw()
+        renderer.finish()
+        later.append(time.perf_counter() - t0)
+    after = _memory_status()
+    volume_pass = renderer.volume_pass
+    result = {"mode": mode, "voxels": "x".join(str(n) for n in data.shape[::-1]) + " int16",
+              "raw_bytes": int(data.nbytes), "first_frame_s": round(first - start, 3),
+              "prepare_s": round(prepared - start, 3), "upload_s": round(uploaded - prepared, 3),
+              "first_draw_and_read_s": round(first - uploaded, 3),
+              "later_frames_s": [round(t, 3) for t in later],
+              "later_frame_s": round(statistics.median(later), 3),
+              "bricked": volume_pass.bricked,
+              "bricks_uploaded": len(volume_pass.bricks) if volume_pass.bricked else None,
+              "bricks": getattr(volume_pass, "brick_count", None),
+              "downsampled": [int(v) for v in field.downsampled]}
+    renderer.release()
+    if peak_known and before and after:
+        added = after["VmHWM"] - before["VmRSS"]
+        result.update(peak_added_bytes=int(added), memory_ratio=round(added / data.nbytes, 3))
+    return result
+
+
+def _in_fresh_process(function, *args) -> dict:
+    """``function(*args)`` in a spawned process of its own, so its peak memory is its own; a
+    process the system ends (out of memory) or a MemoryError is reported, not raised."""
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+    import multiprocessing
+
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        try:
+            return pool.submit(function, *args).result()
+        except BrokenProcessPool:
+            return {"failed": "the measuring process was ended by the system (out of memory?)"}
+        except MemoryError:
+            return {"failed": "out of memory"}
+
+
+def _room_for(need: int) -> dict | None:
+    """None where ``need`` bytes fit in the memory the system reports available, else the
+    reason a run is skipped."""
+    from .limits import available_memory
+
+    available = available_memory()
+    if available is None or need <= available:
+        return None
+    return {"skipped": f"needs about {need / 2**30:.1f} GiB, {available / 2**30:.1f} GiB "
+                       "available"}
+
+
+def scale_mesh_need(triangles: int, vertices: int) -> int:
+    """Bytes a scale mesh run takes at most: the raw arrays and what preparing and drawing
+    them takes (the lean readers' per-vertex and per-face constants)."""
+    from .limits import LEAN_MESH_BYTES_PER_FACE, LEAN_MESH_BYTES_PER_VERTEX
+
+    return (triangles * (12 + LEAN_MESH_BYTES_PER_FACE)
+            + vertices * (12 + LEAN_MESH_BYTES_PER_VERTEX))
+
+
+def scale_volume_need(shape: tuple[int, int, int]) -> int:
+    """Bytes a scale volume run takes at most: the raw voxels twice (the generated volume and
+    the measuring process's copy) and the driver's textures."""
+    from .limits import VOLUME_DRAW_BYTES_PER_VOXEL
+
+    voxels = shape[0] * shape[1] * shape[2]
+    return voxels * (2 * 2 + VOLUME_DRAW_BYTES_PER_VOXEL)
+
+
+def bench_scale(case: str, size: tuple[int, int], progress: Task | None = None,
+                subdivisions: int = SCALE_SUBDIVISIONS,
+                volume_shape: tuple[int, int, int] = SCALE_VOLUME) -> dict:
+    """The scale case: the ten-million-triangle mesh from float32/int32 arrays, and (``scale``
+    only) the 1024x1024x512 int16 volume in iso and dvr, each measured in a fresh process.
+    A run the memory available cannot hold is reported as skipped, one that runs out of
+    memory as failed; ``subdivisions`` and ``volume_shape`` make a small run of the same."""
+    import tempfile
+    from pathlib import Path
+
+    import numpy as np
+
+    spheres = SCALE_SPHERES[case]
+    steps = 1 + (2 if case == SCALE_CASE else 0)
+    sphere_faces = 20 * 4 ** subdivisions
+    sphere_vertices = sphere_faces // 2 + 2
+    result: dict = {"case": case, "size": f"{size[0]}x{size[1]}",
+                    "mesh": f"{spheres} icospheres of subdivision {subdivisions}, "
+                            f"{spheres * sphere_faces:,} triangles, float32 vertices, int32 "
+                            "faces, passed as arrays",
+                    "targets": SCALE_TARGETS,
+                    "memory": "peak resident size added over the process's size after a warm-up frame "
+                              "of a small scene at the same size (VmHWM after "
+                              "/proc/self/clear_refs), over the raw arrays",
+                    "frames": "first: load, upload, draw and read back; later: set_camera, "
+                              "draw, finish; each run in a fresh process"}
+    with tempfile.TemporaryDirectory() as folder:
+        skipped = _room_for(scale_mesh_need(spheres * sphere_faces, spheres * sphere_vertices))
+        if skipped:
+            result["mesh_run"] = skipped
+        else:
+            mesh_path = str(Path(folder) / "mesh.npz")
+            vertices, faces = scale_mesh_arrays(spheres, subdivisions)
+            np.savez(mesh_path, vertices=vertices, faces=faces)
+            del vertices, faces
+            result["mesh_run"] = _in_fresh_process(_measure_mesh, mesh_path, size)
+            Path(mesh_path).unlink()
+        if progress is not None:
+            progress(1, steps)
+        if case == SCALE_CASE:
+            nz, ny, nx = volume_shape
+            result["volume"] = (f"generated {nx}x{ny}x{nz} int16: a hollow ball cut by the z "
+                                "faces, a bar, noise")
+            result["volume_runs"] = []
+            skipped = _room_for(scale_volume_need(volume_shape))
+            if not skipped:
+                volume_path = str(Path(folder) / "volume.npy")
+                np.save(volume_path, scale_volume(volume_shape))
+            for done, mode in enumerate(("iso", "dvr"), 2):
+                run = ({"mode": mode, **skipped} if skipped else
+                       _in_fresh_process(_measure_volume, volume_path, mode, size))
+                result["volume_runs"].append({"mode": mode, **run})
+                if progress is not None:
+                    progress(done, steps)
+    result["met"] = scale_targets_met(result)
+    return result
+
+
+def scale_targets_met(result: dict) -> dict[str, bool]:
+    """Each of SCALE_TARGETS that a scale result measured, and whether it was met."""
+    targets = {}
+    mesh = result["mesh_run"]
+    for key in ("first_frame_s", "later_frame_s"):
+        if key in mesh:
+            targets[key] = mesh[key] <= SCALE_TARGETS[key]
+    if "memory_ratio" in mesh:
+        targets["mesh_memory_ratio"] = mesh["memory_ratio"] <= SCALE_TARGETS["mesh_memory_ratio"]
+    for run in result.get("volume_runs", []):
+        if "memory_ratio" in run:
+            targets[f"volume_{run['mode']}_memory_ratio"] = (
+                run["memory_ratio"] <= SCALE_TARGETS["volume_memory_ratio"])
+    return targets
+
+
 # -- animation ----------------------------------------------------------------------------------
 
 ANIMATE_CASE = "animate"
+# cases not in "all": minutes of work each
+EXTRA_CASES = (ANIMATE_CASE, SCALE_CASE, SCALE50_CASE)
 ANIMATE_FRAMES = 120
 ANIMATE_SIZES = ((800, 600), (1600, 1200))
 ANIMATE_FORMATS = ("mp4", "gif")
@@ -361,9 +668,10 @@ def run_bench(repeat: int = 15, size: str = "1600x1200",
               progress: bool | Progress | None = False,
               cases: tuple[str, ...] = CASES) -> dict:
     dims = parse_size(size)
-    unknown = [c for c in cases if c not in CASES + (ANIMATE_CASE,)]
+    known = CASES + EXTRA_CASES
+    unknown = [c for c in cases if c not in known]
     if unknown:
-        raise UsageError(f"--case must be one of {', '.join(CASES + (ANIMATE_CASE,))} or all, "
+        raise UsageError(f"--case must be one of {', '.join(known)} or all, "
                          f"got {unknown[0]!r}")
     caps = capabilities()
     meshes = {"bunny": bunny, "dense": dense_mesh}
@@ -389,6 +697,8 @@ def run_bench(repeat: int = 15, size: str = "1600x1200",
                     result = bench_volume(case, dims, repeat, task)
                 elif case == ANIMATE_CASE:
                     result = bench_animate(task)
+                elif case in SCALE_SPHERES:
+                    result = bench_scale(case, dims, task)
                 else:
                     result = bench_surface(meshes[case](), case, dims, repeat, task)
             report["cases"].append(result)
