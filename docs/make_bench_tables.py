@@ -182,6 +182,10 @@ def scale_table() -> str | None:
                  "later_frame_s": ("later frame", "later_frame_s", " s"),
                  "mesh_memory_ratio": ("mesh memory", "mesh_memory_ratio", "× raw")}
         for key, met in case["met"].items():
+            if key == "renders":
+                targets.append(f"{case['case']} renders in the memory there is "
+                               f"({'met' if met else 'missed'})")
+                continue
             if key in names:
                 label, goal, unit = names[key]
                 value = mesh[key if key != "mesh_memory_ratio" else "memory_ratio"]

@@ -511,7 +511,7 @@ def test_the_scale_bench_measures_a_small_scan_and_volume_in_fresh_processes():
 
 def test_a_scale_run_the_memory_cannot_hold_is_reported_skipped(capsys, monkeypatch):
     """With 64 MiB available the 50-million-triangle case is not attempted: the JSON says why,
-    judges no target, and the command succeeds."""
+    its one target (it renders) is missed, and the command succeeds."""
     import json
 
     from stipple import limits
@@ -522,4 +522,4 @@ def test_a_scale_run_the_memory_cannot_hold_is_reported_skipped(capsys, monkeypa
     (case,) = json.loads(capsys.readouterr().out)["cases"]
     assert case["mesh_run"]["skipped"].startswith("needs about ")
     assert "0.1 GiB available" in case["mesh_run"]["skipped"]
-    assert case["met"] == {} and "volume_runs" not in case
+    assert case["met"] == {"renders": False} and "volume_runs" not in case

@@ -569,12 +569,16 @@ def bench_scale(case: str, size: tuple[int, int], progress: Task | None = None,
 
 
 def scale_targets_met(result: dict) -> dict[str, bool]:
-    """Each of SCALE_TARGETS that a scale result measured, and whether it was met."""
+    """Each of SCALE_TARGETS that a scale result measured, and whether it was met; for
+    scale50, whether it rendered at all (not skipped, not ended by the system)."""
     targets = {}
     mesh = result["mesh_run"]
-    for key in ("first_frame_s", "later_frame_s"):
-        if key in mesh:
-            targets[key] = mesh[key] <= SCALE_TARGETS[key]
+    if result["case"] == SCALE_CASE:  # the frame times are the 10.5M-triangle mesh's targets
+        for key in ("first_frame_s", "later_frame_s"):
+            if key in mesh:
+                targets[key] = mesh[key] <= SCALE_TARGETS[key]
+    else:  # the 52M-triangle mesh's target: it renders in the memory there is
+        targets["renders"] = "first_frame_s" in mesh
     if "memory_ratio" in mesh:
         targets["mesh_memory_ratio"] = mesh["memory_ratio"] <= SCALE_TARGETS["mesh_memory_ratio"]
     for run in result.get("volume_runs", []):
