@@ -21,7 +21,7 @@ def test_generated_tables_match_their_json(script):
 
 def test_every_bench_region_has_its_markers_and_a_table():
     for name, path in (("bench:surface", "../README.md"), ("bench:volume", "../README.md"),
-                       ("bench:animate", "../README.md"),
+                       ("bench:animate", "../README.md"), ("bench:scale", "../README.md"),
                        ("bench:aa", "antialiasing-and-silhouettes.md"),
                        ("bench:volumes", "volumes.md"), ("fuzz:formats", "reliability.md"),
                        ("fuzz:summary", "../README.md")):

@@ -493,7 +493,7 @@ def test_the_scale_bench_measures_a_small_scan_and_volume_in_fresh_processes():
     assert mesh["raw_bytes"] == mesh["triangles"] * 12 + mesh["vertices"] * 12
     assert mesh["uploads_after_first_frame"] == 0
     assert mesh["first_frame_s"] >= mesh["load_s"] + mesh["upload_s"] - 0.002
-    assert len(mesh["later_frames_s"]) == 3 and all(t > 0 for t in mesh["later_frames_s"])
+    assert len(mesh["later_frames_s"]) == 5 and all(t > 0 for t in mesh["later_frames_s"])
     assert mesh["peak_added_bytes"] > mesh["vertices"] * 24 + mesh["triangles"] * 12
     assert mesh["memory_ratio"] == pytest.approx(mesh["peak_added_bytes"] / mesh["raw_bytes"],
                                                  abs=1e-3)

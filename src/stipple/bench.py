@@ -288,10 +288,12 @@ SCALE50_CASE = "scale50"
 SCALE_SUBDIVISIONS = 9
 SCALE_SPHERES = {SCALE_CASE: 2, SCALE50_CASE: 10}
 SCALE_VOLUME = (512, 1024, 1024)  # [z, y, x] int16: 1 GiB
-SCALE_VIEWS = ((40.0, 20.0), (120.0, -10.0), (250.0, 35.0))  # the later frames' views
-# Targets on llvmpipe, 2 cores, 1600x1200 (issue 13): the first frame from arrays, a later
-# frame after a camera change, the memory added over the raw arrays; volumes: the memory
-# added over the raw voxels.
+# the later frames' views: five for the mesh (a median that one slow frame does not move), the
+# first two for the volumes (a frame of tens of seconds each on llvmpipe)
+SCALE_VIEWS = ((40.0, 20.0), (120.0, -10.0), (250.0, 35.0), (320.0, 5.0), (180.0, 60.0))
+# Targets on llvmpipe, 2 cores, 1600x1200: the 10.5M-triangle mesh's first frame from arrays,
+# a later frame after a camera change, the memory added over the raw arrays; volumes: the
+# memory added over the raw voxels.
 SCALE_TARGETS = {"first_frame_s": 8.0, "later_frame_s": 2.0, "mesh_memory_ratio": 3.0,
                  "volume_memory_ratio": 2.5}
 
