@@ -166,7 +166,7 @@ def scale_table() -> str | None:
     if not reports:
         return None
     lines = ["| input | raw size | first frame s | later frame s | peak memory added "
-             "| added / raw | texture |", "| --- | --- | --- | --- | --- | --- | --- |"]
+             "| added / raw | volume textures |", "| --- | --- | --- | --- | --- | --- | --- |"]
     targets = []
     for report in reports:
         case = report["cases"][0]
