@@ -68,8 +68,10 @@ def read_stl(path: Path, options: ReadOptions = ReadOptions()) -> MeshArrays | N
                 if got != records.nbytes:
                     raise InputError(f"cannot read {source}: corrupt or truncated STL file "
                                      "(it ends inside its triangles)")
-                vertices[3 * start:3 * (start + len(records))] = (
-                    records["corners"].reshape(-1, 3))
+                # nine floats a record, in one strided copy (reshaping the corners to
+                # (-1, 3) first would copy them once more)
+                vertices[3 * start:3 * (start + len(records))].reshape(-1, 9)[...] = (
+                    records["corners"].reshape(-1, 9))
                 if options.progress is not None:
                     options.progress(HEADER_BYTES + (start + len(records)) * RECORD.itemsize,
                                      size)
