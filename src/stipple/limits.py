@@ -24,14 +24,21 @@ from .errors import InputError, UsageError
 MEMORY_SHARE = 0.8  # of the available memory, leaving room for the rest of the process
 FALLBACK_BUDGET = 4 << 30  # where the system does not say what is available
 
-# Bytes a drawn volume needs per voxel beyond its own data: the 16-bit texels, the blurred copy
-# normals come from and the float32 blur that makes it, and the driver's copies of both
-# textures (on llvmpipe, in main memory).
-VOLUME_DRAW_BYTES_PER_VOXEL = 2 + 2 + 4 + 4
+# Bytes a drawn volume needs per voxel beyond its own data: the driver's 16-bit textures of the
+# texels and of the blurred copy normals come from (on llvmpipe, in main memory). Both are made
+# from the data a slab of planes at a time, and a large volume uploads only the bricks that
+# hold what is drawn (stipple.volume.bricks), so this is the most it takes.
+VOLUME_DRAW_BYTES_PER_VOXEL = 2 + 2
 # A mesh through trimesh and the renderer: float64 vertices, normals and their merged copies,
 # float32 positions and normals for the GPU, and the driver's buffers; int64 faces likewise.
 MESH_BYTES_PER_VERTEX = 256
 MESH_BYTES_PER_FACE = 160
+# A mesh read by stipple's own binary PLY and STL readers (``lean``): the file's float32
+# vertices, the unit-cube positions, normals and the sort keys that merge corners while they
+# are made, the driver's float32 buffers; the uint32 triangles, their copy in the driver and
+# what the driver queues while it draws (see ``stipple.io.mesh_arrays``).
+LEAN_MESH_BYTES_PER_VERTEX = 112
+LEAN_MESH_BYTES_PER_FACE = 48
 # A mesh file whose counts the header does not give (OBJ, glTF, ASCII STL) becomes in memory
 # at most about this many times its size (an OBJ vertex line of ~30 bytes -> ~256 bytes).
 MESH_BYTES_PER_FILE_BYTE = 24
@@ -129,6 +136,10 @@ def check_volume(shape: Any, itemsize: int, source: str, max_memory: Any = None,
 
 
 def check_mesh(vertices: int, faces: int, source: str, max_memory: Any = None,
-               kind: str = "") -> None:
-    check_memory(vertices * MESH_BYTES_PER_VERTEX + faces * MESH_BYTES_PER_FACE,
+               kind: str = "", lean: bool = False) -> None:
+    """``lean``: read by stipple's own readers (binary PLY and STL), not through trimesh;
+    ``kind`` names the format in the message."""
+    per_vertex, per_face = ((LEAN_MESH_BYTES_PER_VERTEX, LEAN_MESH_BYTES_PER_FACE) if lean
+                            else (MESH_BYTES_PER_VERTEX, MESH_BYTES_PER_FACE))
+    check_memory(vertices * per_vertex + faces * per_face,
                  f"{vertices} vertices and {faces} faces", source, max_memory, kind)

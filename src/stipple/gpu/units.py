@@ -17,3 +17,5 @@ POINTS = 7        # the round-dot point set
 DOT_DENSITY = 8   # the round-dot tone calibration
 DOT_RECORDS = 9   # the G-buffer's dot target (post passes)
 DOT_TILES = 10    # the round-dot tiles (post passes)
+RAY_STATE = 11    # a bricked volume's rays: what they gathered so far (volume pass only)
+RAY_GRADIENT = 12
