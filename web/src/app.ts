@@ -3,17 +3,18 @@
 import GUI from "lil-gui";
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
-import { fitDistance, frame, viewDirection, type CameraParams, type Framing, type Vec3 } from "./camera";
+import { fitDistance, frame, viewDirection, type CameraParams, type Vec3 } from "./camera";
 import { loadFile, InputError, suffixOf } from "./loaders";
 import { noiseTextures, setNoiseFilter, type NoiseTextures } from "./noise";
+import { densityTexture, pointTexture, type DotTextures } from "./pointset";
 import { GeneratedFolder } from "./panel";
 import { flatMesh, meshGeometry, SurfacePass, ViewOrder } from "./passes/surface";
 import { VolumePass } from "./passes/volume";
 import { download, encodePng } from "./png";
-import { Pipeline, type ScenePass } from "./renderer";
+import { Pipeline, roundDots, type FrameInputs, type ScenePass } from "./renderer";
 import { decodeScene, type MeshData, type SceneData } from "./scene";
 import {
-  checkValue, defaults, lengthToPixels, parseStyleFile, schema, styleToJson, styleToToml,
+  checkValue, defaults, lengthToPixels, parseStyleFile, schema, StyleError, styleToJson, styleToToml,
   type Style, type Value,
 } from "./schema";
 import { FrameTimer } from "./timer";
@@ -361,6 +362,11 @@ export class Viewer {
       scene.bounds = undefined;
       this.scenePass?.dispose();
       const options = this.volumeOptions();
+      if (options.composite && options.mode === "dvr" && roundDots(this.style)) {
+        // volume/renderer.py VolumeRenderer
+        throw new StyleError("--composite stipples every sample with the texel test: give "
+          + "--dots texel with it (round dots draw one dot layer)");
+      }
       this.warnings = mapping.warnings;
       this.scenePass = new VolumePass(field, this.style, {
         occupancy: occupancy(field, mapping), box, mode: options.mode, composite: options.composite,
@@ -384,19 +390,28 @@ export class Viewer {
 
   // -- drawing --------------------------------------------------------------------------
 
+  // What the style's dots are drawn with, fetched from Python's data: the noise of texel dots,
+  // or the point set and the tone calibration for round dots of ``dotPixels``.
   private async ensureNoise(): Promise<NoiseTextures> {
+    const kind = this.style.noise as string;
     const res = this.style.noise_res as number, seed = this.style.seed as number;
-    if (!this.noise || this.noise.res !== res || this.noise.seed !== seed) {
-      this.noise = await noiseTextures(res, seed, this.served);
+    if (!this.noise || this.noise.kind !== kind || this.noise.res !== res || this.noise.seed !== seed) {
+      this.noise = await noiseTextures(kind, res, seed, this.served);
     }
     setNoiseFilter(this.noise, this.style.noise_filter === "linear");
     return this.noise;
   }
 
+  private async dotTextures(dotPixels: number): Promise<DotTextures> {
+    const kind = this.style.noise as string, seed = this.style.seed as number;
+    const [points, density] = await Promise.all([pointTexture(kind, seed, this.served),
+                                                 densityTexture(kind, seed, dotPixels, this.served)]);
+    return { points, density };
+  }
+
   // Everything one frame needs, made or reused: the scene pass, the pipeline, the framing.
-  private async prepare(size: [number, number]): Promise<{ pipeline: Pipeline; framing: Framing; noise: NoiseTextures }> {
+  private async prepare(size: [number, number]): Promise<{ pipeline: Pipeline; inputs: FrameInputs }> {
     if (!this.scene) throw new Error("no model loaded");
-    const noise = await this.ensureNoise();
     const { pass, centre, radius, bounds } = this.ensureScenePass();
     const camera = { ...this.camera, size };
     const framing = frame(camera, centre, radius, this.pan);
@@ -411,15 +426,23 @@ export class Viewer {
       this.pipeline = pipeline;
       this.pipelineKey = key;
     }
-    return { pipeline, framing, noise };
+    const round = pipeline.roundDots;
+    const inputs: FrameInputs = {
+      framing, radius, zoom: camera.zoom,
+      reference: frame({ ...camera, zoom: 1 }, centre, radius),
+      noise: round ? null : await this.ensureNoise(),
+      dots: round ? await this.dotTextures(Pipeline.roundDotPixels(this.style, this.dpi, camera.zoom))
+        : null,
+    };
+    return { pipeline, inputs };
   }
 
   // Draw the view now and show it; resolves when the frame is on the canvas.
   async draw(): Promise<void> {
     this.dirty = false;
-    const { pipeline, framing, noise } = await this.prepare(this.size);
+    const { pipeline, inputs } = await this.prepare(this.size);
     this.timer.begin();
-    pipeline.draw(this.renderer, framing, noise);
+    pipeline.draw(this.renderer, inputs);
     pipeline.present(this.renderer);
     this.timer.end();
     this.drawn++;
@@ -453,8 +476,8 @@ export class Viewer {
 
   // The picture at the view's size or at a larger one, drawn off screen at that size.
   async capture(size: [number, number] = this.size) {
-    const { pipeline, framing, noise } = await this.prepare(size);
-    pipeline.draw(this.renderer, framing, noise);
+    const { pipeline, inputs } = await this.prepare(size);
+    pipeline.draw(this.renderer, inputs);
     const picture = pipeline.read(this.renderer);
     if (pipeline !== this.pipeline) pipeline.dispose(this.renderer);
     this.dirty = true; // the canvas is drawn again from the view's own pipeline

@@ -1,10 +1,12 @@
-// The solid noise textures, made by Python (stipple.noise) and never by the page: the same
-// seed draws the same dots as `stipple render`. `stipple view` computes any resolution and
-// seed; a static page ships the default seed at the resolutions up to 128.
+// The solid noise textures of texel dots, made by Python (stipple.noise) and never by the page:
+// the same kind and seed draw the same dots as `stipple render`. `stipple view` computes any
+// resolution and seed; a static page ships the default seed, white and blue, at the
+// resolutions up to 128.
 import * as THREE from "three";
 import { decodeBuffer } from "./scene";
 
 export interface NoiseTextures {
+  kind: string;
   res: number;
   seed: number;
   noise: THREE.Data3DTexture; // 8-bit levels, REPEAT
@@ -16,18 +18,29 @@ const cache = new Map<string, Promise<NoiseTextures>>();
 
 export class NoiseUnavailable extends Error {}
 
-async function fetchNoise(res: number, seed: number, served: boolean): Promise<NoiseTextures> {
-  const url = served ? `api/noise/${res}-${seed}.stpl` : `data/noise-${res}-${seed}.stpl`;
+// A buffer Python made for the page (stipple/viewer/scene.py): from `stipple view`'s API, or
+// shipped beside a static page under the same name. ``what`` says what it is in messages.
+export async function fetchData(name: string, served: boolean, what: string, shipped: string)
+    : Promise<ReturnType<typeof decodeBuffer>> {
+  const url = `${served ? "api" : "data"}/${name}`;
   const response = await fetch(url);
   if (!response.ok) {
     throw new NoiseUnavailable(served
-      ? `noise N=${res}, seed ${seed}: the server answered ${response.status}`
-      : `noise N=${res}, seed ${seed} is not shipped with this page (it has seed 0 at N 8 to 128): `
-        + "start it with `stipple view` for any seed and resolution");
+      ? `${what}: the server answered ${response.status}`
+        + (response.status >= 500 ? ` (${(await response.text()).trim()})` : "")
+      : `${what} is not shipped with this page (it has ${shipped}): `
+        + "start it with `stipple view` for any seed");
   }
-  const { header, arrays } = decodeBuffer(await response.arrayBuffer());
-  if (header.kind !== "noise" || header.res !== res || header.seed !== seed) {
-    throw new Error(`${url} holds the wrong noise`);
+  return decodeBuffer(await response.arrayBuffer());
+}
+
+async function fetchNoise(kind: string, res: number, seed: number, served: boolean)
+    : Promise<NoiseTextures> {
+  const name = `noise-${kind}-${res}-${seed}.stpl`; // scene.py noise_name
+  const { header, arrays } = await fetchData(name, served, `${kind} noise N=${res}, seed ${seed}`,
+                                             "seed 0 at N 8 to 128");
+  if (header.kind !== "noise" || header.noise !== kind || header.res !== res || header.seed !== seed) {
+    throw new Error(`${name} holds the wrong noise`);
   }
   const noise = new THREE.Data3DTexture(arrays.levels.data as Uint8Array, res, res, res);
   noise.format = THREE.RedFormat;
@@ -41,14 +54,15 @@ async function fetchNoise(res: number, seed: number, served: boolean): Promise<N
   cdf.minFilter = cdf.magFilter = THREE.LinearFilter;
   cdf.wrapS = cdf.wrapT = THREE.ClampToEdgeWrapping;
   cdf.needsUpdate = true;
-  return { res, seed, noise, cdf, cdfSize: table.length };
+  return { kind, res, seed, noise, cdf, cdfSize: table.length };
 }
 
-export function noiseTextures(res: number, seed: number, served: boolean): Promise<NoiseTextures> {
-  const key = `${res}-${seed}-${served}`;
+export function noiseTextures(kind: string, res: number, seed: number, served: boolean)
+    : Promise<NoiseTextures> {
+  const key = `${kind}-${res}-${seed}-${served}`;
   let entry = cache.get(key);
   if (!entry) {
-    entry = fetchNoise(res, seed, served);
+    entry = fetchNoise(kind, res, seed, served);
     entry.catch(() => cache.delete(key));
     cache.set(key, entry);
   }

@@ -1,26 +1,92 @@
 // render.py Renderer: a scene pass fills the G-buffer, the post passes finish the picture
-// (silhouettes, then the ssaa resolve), each only where the style asks for it. A Pipeline is
-// made for one style and one output size; every frame gives it the view.
+// (round dots, silhouettes, then the ssaa resolve), each only where the style asks for it. A
+// Pipeline is made for one style and one output size; every frame gives it the view.
 import * as THREE from "three";
 import { boxCorners, multiply, transformPoint, transpose3, upper3, type Framing } from "./camera";
 import type { NoiseTextures } from "./noise";
+import type { DotTextures } from "./pointset";
+import { DotPasses, tileCapacity } from "./passes/dots";
 import { GBuffer } from "./passes/gbuffer";
 import { SilhouettePass } from "./passes/silhouette";
 import { SupersampleResolve } from "./passes/resolve";
-import { mat3 } from "./passes/common";
-import { lengthToPixels, type Style } from "./schema";
+import { dotUniforms, mat3, pixelWorld, screenTexelUniforms } from "./passes/common";
+import { lengthToPixels, schema, styleDefines, StyleError, type Style } from "./schema";
 import { setUniforms } from "./shaders";
 
 export interface ScenePass {
   readonly material: THREE.RawShaderMaterial;
   render(renderer: THREE.WebGLRenderer, target: GBuffer, framing: Framing, noiseScale: number,
-         noise: NoiseTextures): void;
+         noise: NoiseTextures | null): void;
   dispose(): void;
+}
+
+// What one frame is drawn from beside the pipeline's own passes.
+export interface FrameInputs {
+  framing: Framing;
+  // the default framing (zoom 1, no pan) of the same camera: round dots' cell scale
+  reference: Framing;
+  radius: number;             // of the bounding sphere
+  zoom: number;
+  noise: NoiseTextures | null; // texel dots
+  dots: DotTextures | null;    // round dots: the point set and the calibration for the frame's
+                               // dot size (Pipeline.roundDotPixels)
 }
 
 export type Box = [number, number, number, number];
 
 export class UnsupportedInViewer extends Error {}
+
+// passes/shading.py round_dots: whether the scene pass leaves dot records for the dot passes
+// (read off the switches Python gives the style, so the rule is Python's alone)
+export function roundDots(style: Style): boolean {
+  return styleDefines(style).DOTS_ROUND === true;
+}
+
+// render.py check_round_dot_modes, dot_pixels_for and the refusals of Renderer.__init__: the
+// style checks a Renderer makes before drawing, with the same messages.
+export function checkDotModes(style: Style, dpi: number | null): void {
+  const [aa] = aaMode(style.aa as string);
+  if (roundDots(style)) {
+    if (aa === "msaa" || aa === "tangent") {
+      throw new StyleError(`--aa ${style.aa} cannot anti-alias round dots: use --aa analytic `
+        + "(smooth disc edges) or ssaa:K, or --dots texel");
+    }
+    if (style.noise_scale !== null) {
+      throw new StyleError("--noise-scale sets texel dots: give --dot-size for round dots, or "
+        + "--dots texel");
+    }
+    dotPixelsFor(style, dpi);
+  }
+  if (screenTexels(style) && (aa === "tangent" || aa === "analytic")) {
+    throw new StyleError(`--aa ${style.aa} filters texel dots at one scale: give `
+      + "--dot-scaling object with it, or use --dots round");
+  }
+}
+
+// render.py dot_pixels_for: --dot-size in output pixels, refused outside 1 to 64 pixels
+export function dotPixelsFor(style: Style, dpi: number | null): number {
+  const pixels = lengthToPixels(style.dot_size, dpi, "--dot-size");
+  const [lo, hi] = schema.constants.DOT_PIXELS_RANGE;
+  if (!(pixels >= lo && pixels <= hi)) {
+    throw new StyleError(`--dot-size must be ${lo} to ${hi} pixels, got ${Number(pixels.toPrecision(6))} pixels`);
+  }
+  return pixels;
+}
+
+// texel dots of one size on the page (--dots texel --dot-scaling screen): Renderer.screen_texels
+export function screenTexels(style: Style): boolean {
+  return styleDefines(style).NOISE_SCREEN === true;
+}
+
+// render.py dot_cell: the object units of the point set's finest cells for the default
+// framing, the power of two (over 32) at or below the pixel at the nearest depth the object
+// reaches there, over ZOOM_IN_ROOM
+export function dotCell(reference: Framing, radius: number, height: number): number {
+  const [base, perDepth] = pixelWorld(reference.projection, height);
+  const nearest = Math.max(-reference.modelView[11] - radius, reference.near);
+  const world = (base + perDepth * nearest) / schema.constants.ZOOM_IN_ROOM;
+  return 2 ** Math.floor(Math.log2(world * 32)) / 32;
+}
 
 // "ssaa:3" -> ["ssaa", 3]; modes without a count give 1 (style.py aa_mode)
 export function aaMode(aa: string): [string, number] {
@@ -43,11 +109,29 @@ export class Pipeline {
   readonly silhouette: SilhouettePass | null = null;
   readonly ssaa: SupersampleResolve | null = null;
   readonly linePixels: number;
+  readonly roundDots: boolean;
+  // round dots: made for one dot size (object-scaled dots change it with the zoom)
+  private dots: DotPasses | null = null;
 
   // how many times larger than the output the G-buffer is (ssaa:K)
   static supersampling(style: Style): number {
     const [kind, count] = aaMode(style.aa as string);
     return kind === "ssaa" ? count : 1;
+  }
+
+  // render.py Renderer._round_dot_pixels: the round dots' diameter in G-buffer pixels,
+  // --dot-size, or with --dot-scaling object the size it has at the default framing times the zoom
+  static roundDotPixels(style: Style, dpi: number | null, zoom: number): number {
+    let output = dotPixelsFor(style, dpi);
+    const scale = Pipeline.supersampling(style);
+    if (style.dot_scaling === "object") {
+      output *= zoom;
+      if (!(output * scale >= 1)) {
+        throw new StyleError(`--dot-scaling object at --zoom ${Number(zoom.toPrecision(6))} makes the `
+          + "dots smaller than a pixel");
+      }
+    }
+    return output * scale;
   }
 
   constructor(readonly scenePass: ScenePass, readonly style: Style, readonly size: [number, number],
@@ -57,8 +141,10 @@ export class Pipeline {
       throw new UnsupportedInViewer("--aa msaa needs multisample textures in the shader "
         + "(sampler2DMS), which WebGL2 does not have: use ssaa:K for the same look");
     }
+    checkDotModes(style, dpi);
     this.scale = kind === "ssaa" ? count : 1;
     this.renderSize = [size[0] * this.scale, size[1] * this.scale];
+    this.roundDots = roundDots(style);
     this.linePixels = style.silhouettes ? lengthToPixels(style.line_width, dpi, "--line-width") : 0;
     this.gbuffer = new GBuffer(this.renderSize, { linearColour: this.scale > 1 });
     if (style.silhouettes) {
@@ -84,38 +170,91 @@ export class Pipeline {
     return [x0, y0, x1 - x0, y1 - y0];
   }
 
+  // The dot passes for dots of ``dotPixels`` (G-buffer pixels), made again when that changes.
+  private dotPasses(dotPixels: number, renderer: THREE.WebGLRenderer): DotPasses {
+    if (this.dots && this.dots.dotPixels !== dotPixels) {
+      this.dots.dispose(renderer);
+      this.dots = null;
+    }
+    this.dots ??= new DotPasses(this.renderSize, dotPixels, {
+      analytic: aaMode(this.style.aa as string)[0] === "analytic",
+      threeTone: this.style.tone === "three-tone",
+      thinned: this.style.noise === "blue",
+      linearPicture: this.scale > 1,
+    });
+    return this.dots;
+  }
+
   // The frame as (pass name, run it), in order, as render.py Renderer.passes.
-  passes(renderer: THREE.WebGLRenderer, framing: Framing, noise: NoiseTextures)
-      : [string, () => void][] {
+  passes(renderer: THREE.WebGLRenderer, inputs: FrameInputs): [string, () => void][] {
+    const { framing, noise } = inputs;
     const noiseScale = noiseScaleFor(this.style, framing.pixelsPerUnit, this.dpi);
+    let dots: DotPasses | null = null;
+    let dotTextures: DotTextures | null = null;
+    if (this.roundDots) {
+      dotTextures = inputs.dots;
+      if (!dotTextures) throw new Error("round dots need the point set and its calibration");
+      dots = this.dotPasses(Pipeline.roundDotPixels(this.style, this.dpi, inputs.zoom), renderer);
+    }
     const stages: [string, () => void][] = [["scene", () => {
+      const material = this.scenePass.material;
       // tangent-plane anti-aliasing builds its disc in object space (lib/stipple.glsl)
-      setUniforms(this.scenePass.material,
-                  { u_view_to_object: mat3(transpose3(upper3(framing.modelView))) });
+      setUniforms(material, { u_view_to_object: mat3(transpose3(upper3(framing.modelView))) });
+      if (screenTexels(this.style)) {
+        const texelPixels = dotPixelsFor(this.style, this.dpi) * this.scale;
+        setUniforms(material, screenTexelUniforms(framing, this.renderSize, texelPixels));
+      }
+      if (dots && dotTextures) {
+        // the cell scale is the default framing's whatever the view: the same dots for the
+        // same object in every picture (render.py Renderer.__init__)
+        const scale = {
+          pixels: dots.dotPixels,
+          cell: dotCell(inputs.reference, inputs.radius, this.renderSize[1]),
+          reference: 1 / (framing.pixelsPerUnit * this.scale),
+        };
+        setUniforms(material, dotUniforms(framing, this.renderSize, scale, tileCapacity(dots.tile),
+                                          dotTextures));
+      }
       this.scenePass.render(renderer, this.gbuffer, framing, noiseScale, noise);
     }]];
+    // Post passes are scissored to the object's box on screen: bare paper needs no work.
+    if (dots && dotTextures) {
+      const box = this.screenBox(framing, 1);
+      const density = dotTextures.density;
+      stages.push(
+        ["dots_compact", () => dots.renderCompact(renderer, this.gbuffer, density, box)],
+        ["dots_thin", () => dots.renderThin(renderer, density, box)],
+        ["dots_fill", () => dots.renderFill(renderer, this.gbuffer, density, box)],
+      );
+    }
     const silhouette = this.silhouette;
     if (silhouette) {
       const box = this.screenBox(framing, silhouette.reach[0] + silhouette.reach[1] + 1);
-      stages.push(["silhouettes", () => silhouette.render(renderer, this.gbuffer, framing, box)]);
+      // on the finished dots, or in place on the G-buffer's colour
+      const target = () => (dots ? dots.picture : this.gbuffer.colourOnly(renderer));
+      stages.push(["silhouettes", () => silhouette.render(renderer, target(), this.gbuffer.normal,
+                                                           framing, box)]);
     }
     const ssaa = this.ssaa;
     if (ssaa) {
       const lineMargin = silhouette ? silhouette.reach[0] + silhouette.reach[1] : 0;
       const box = this.screenBox(framing, lineMargin + this.scale, this.scale);
-      stages.push(["ssaa_resolve", () => ssaa.render(renderer, this.gbuffer.colour, box)]);
+      const colour = dots ? dots.picture.texture : this.gbuffer.colour;
+      stages.push(["ssaa_resolve", () => ssaa.render(renderer, colour, box)]);
     }
     return stages;
   }
 
-  draw(renderer: THREE.WebGLRenderer, framing: Framing, noise: NoiseTextures): void {
-    for (const [, run] of this.passes(renderer, framing, noise)) run();
+  draw(renderer: THREE.WebGLRenderer, inputs: FrameInputs): void {
+    for (const [, run] of this.passes(renderer, inputs)) run();
     renderer.setRenderTarget(null);
   }
 
   // the RGBA8 target holding the finished picture (paper brightness, coverage)
   get output(): THREE.WebGLRenderTarget {
-    return this.ssaa ? this.ssaa.output : this.gbuffer.target;
+    if (this.ssaa) return this.ssaa.output;
+    if (this.dots) return this.dots.picture;
+    return this.gbuffer.target;
   }
 
   // The picture as rows top to bottom: grey (or grey and alpha), as render.py read() gives it.
@@ -145,6 +284,7 @@ export class Pipeline {
   }
 
   dispose(renderer: THREE.WebGLRenderer): void {
+    this.dots?.dispose(renderer);
     this.silhouette?.dispose();
     this.ssaa?.dispose();
     this.gbuffer.dispose(renderer);

@@ -31,7 +31,12 @@ interface Schema {
   volume: FieldInfo[];
   presets: Record<string, { description: string; style: Record<string, Value> }>;
   defines: { keys: string[]; table: Record<string, Record<string, string | number | boolean>> };
-  constants: { MAX_RANGES: number; BRICK_SIZE: number };
+  constants: {
+    MAX_RANGES: number; BRICK_SIZE: number;
+    DOT_BORDER: number; DOT_EMPTY: number; THIN_ROUNDS: number; TILE_ROOM: number;
+    LATTICE_ROTATION: number[]; ZOOM_IN_ROOM: number; DOT_PIXELS_RANGE: [number, number];
+    CALIBRATION_SIZES: number[];
+  };
 }
 
 export const schema = schemaJson as unknown as Schema;

@@ -2,8 +2,9 @@
 
 Into ``WEBDIR/generated`` (bundled into the page): ``shaders.json``, every program resolved for
 WebGL2 by ``gpu.programs.emit_all``, and ``schema.json``, the fields the panel is made from.
-Into ``WEBDIR/public/data`` (copied beside the page): the built-in bunny and the default seed's
-noise textures, in the scene format. Both folders are build output, ignored by git.
+Into ``WEBDIR/public/data`` (copied beside the page): the built-in bunny and, for the default
+seed, the noise textures, the point sets of round dots and their tone calibrations, in the
+scene format. Both folders are build output, ignored by git.
 """
 
 from __future__ import annotations
@@ -12,8 +13,10 @@ import json
 import sys
 from pathlib import Path
 
+from ..calibration import SIZES
 from ..gpu.programs import emit_all
-from .scene import SHIPPED_NOISE, bunny_scene, encode_noise
+from .scene import (SHIPPED_NOISE, SHIPPED_POINT_SETS, bunny_scene, dot_table_name,
+                    encode_dot_table, encode_noise, encode_points, noise_name, points_name)
 from .schema import viewer_schema
 
 
@@ -32,10 +35,18 @@ def build(web: Path) -> list[Path]:
         generated / "schema.json": json.dumps(viewer_schema(), indent=1).encode() + b"\n",
         data / "bunny.stpl": bunny_scene(),
     }
-    for res, seed in SHIPPED_NOISE:
-        files[data / f"noise-{res}-{seed}.stpl"] = encode_noise(res, seed)
+    for kind, res, seed in SHIPPED_NOISE:
+        files[data / noise_name(kind, res, seed)] = encode_noise(res, seed, kind)
+    for kind, seed in SHIPPED_POINT_SETS:
+        files[data / points_name(kind, seed)] = encode_points(kind, seed)
+        for size in SIZES:
+            files[data / dot_table_name(kind, seed, size)] = encode_dot_table(kind, seed, size)
     for path, content in files.items():
         write_if_changed(path, content)
+    # data an earlier build shipped and this one does not (an older format's name) goes
+    for path in data.glob("*.stpl"):
+        if path not in files:
+            path.unlink()
     return list(files)
 
 

@@ -105,16 +105,60 @@ def bunny_scene() -> bytes:
     return encode_mesh(bunny(), "built-in bunny")
 
 
-# The noise textures a static page ships (the default seed): the larger ones and other seeds
-# come from ``stipple view``, which computes them with ``stipple.noise``.
-SHIPPED_NOISE = tuple((res, 0) for res in (8, 16, 32, 64, 128))
+# The noise textures a static page ships (the default seed, both kinds): the larger ones and
+# other seeds come from ``stipple view``, which computes them with ``stipple.noise``.
+SHIPPED_NOISE = tuple((kind, res, 0) for kind in ("white", "blue") for res in (8, 16, 32, 64, 128))
 
 
-def encode_noise(res: int, seed: int) -> bytes:
-    """The noise texture of ``res`` and ``seed`` (8-bit levels, [z, y, x]) and the CDF table
-    that corrects its linear filtering: the very bytes the Python renderer uploads, since the
-    page must draw the same dots and must not make its own random numbers."""
+def noise_name(kind: str, res: int, seed: int) -> str:
+    """The file name of one noise texture, shipped (``data/``) and served (``api/``) alike."""
+    return f"noise-{kind}-{res}-{seed}.stpl"
+
+
+def encode_noise(res: int, seed: int, kind: str = "white") -> bytes:
+    """The noise texture of ``kind``, ``res`` and ``seed`` (8-bit levels, [z, y, x]) and the CDF
+    table that corrects its linear filtering: the very bytes the Python renderer uploads, since
+    the page must draw the same dots and must not make its own random numbers."""
     from ..noise import linear_filter_cdf, noise_levels
 
-    return encode({"kind": "noise", "res": int(res), "seed": int(seed)},
-                  {"levels": noise_levels(res, seed), "cdf": linear_filter_cdf(res, seed)})
+    return encode({"kind": "noise", "noise": kind, "res": int(res), "seed": int(seed)},
+                  {"levels": noise_levels(res, seed, kind),
+                   "cdf": linear_filter_cdf(res, seed, kind=kind)})
+
+
+# Round dots of the default seed, both kinds of point set, for a static page; other seeds come
+# from ``stipple view``.
+SHIPPED_POINT_SETS = (("blue", 0), ("white", 0))
+
+
+def points_name(kind: str, seed: int) -> str:
+    return f"points-{kind}-{seed}.stpl"
+
+
+def encode_points(kind: str, seed: int) -> bytes:
+    """The point set round dots are drawn at (``stipple.pointset``), as the RGBA8 texels
+    [z, y, x, 4] that ``pointset.point_texture`` uploads."""
+    from ..pointset import CELLS, LEVELS, point_texels
+
+    return encode({"kind": "points", "noise": kind, "seed": int(seed), "cells": CELLS,
+                   "levels": LEVELS}, {"texels": point_texels(kind, seed)})
+
+
+def encode_dot_table(kind: str, seed: int, dot_pixels: float) -> bytes:
+    """The tone calibration of point set ``kind``/``seed`` measured for dots of ``dot_pixels``,
+    one of ``calibration.SIZES`` ([tilt, cover] float32, ``calibration.measured_table``); the
+    page interpolates between two of them as ``calibration.density_table`` does. Measuring a
+    table that is neither shipped nor cached draws through the GL context: call it on the
+    thread that owns it."""
+    from ..calibration import SIZES, measured_table
+
+    if float(dot_pixels) not in SIZES:
+        raise ValueError(f"no calibration is measured for {dot_pixels:g}-pixel dots")
+    table = np.ascontiguousarray(measured_table(kind, seed, float(dot_pixels)), dtype=np.float32)
+    return encode({"kind": "dot-table", "noise": kind, "seed": int(seed),
+                   "dot_pixels": float(dot_pixels)}, {"table": table})
+
+
+def dot_table_name(kind: str, seed: int, dot_pixels: float) -> str:
+    """The file name of one calibration table, shipped and served alike."""
+    return f"dot-table-{kind}-{seed}-d{dot_pixels:g}.stpl"

@@ -101,8 +101,14 @@ def define_table() -> dict[str, Any]:
 
 
 def viewer_schema() -> dict[str, Any]:
-    """Everything the panel is generated from."""
+    """Everything the panel is generated from, and the constants the page's passes share with
+    Python's."""
+    from ..calibration import SIZES
+    from ..passes.dots import BORDER, EMPTY, THIN_ROUNDS, TILE_ROOM
+    from ..passes.shading import lattice_rotation
     from ..passes.volume_pass import MAX_RANGES
+    from ..render import ZOOM_IN_ROOM
+    from ..style import DOT_PIXELS_RANGE
     from ..volume import volume_fields
     from ..volume.field import BRICK_SIZE
 
@@ -115,6 +121,18 @@ def viewer_schema() -> dict[str, Any]:
                            "style": _json_value(load_style(name).to_dict())}
                     for name in preset_names()},
         "defines": define_table(),
-        # what the page's volume code must agree with Python on
-        "constants": {"MAX_RANGES": MAX_RANGES, "BRICK_SIZE": BRICK_SIZE},
+        # what the page's volume code and round-dot passes must agree with Python on
+        "constants": {
+            "MAX_RANGES": MAX_RANGES, "BRICK_SIZE": BRICK_SIZE,
+            # passes/dots.py: the tile textures' empty border and empty value, the thinning
+            # rounds, the share of a tile's room proposals may fill
+            "DOT_BORDER": BORDER, "DOT_EMPTY": EMPTY, "THIN_ROUNDS": THIN_ROUNDS,
+            "TILE_ROOM": TILE_ROOM,
+            # passes/shading.py lattice_rotation, row-major; render.py dot_cell's headroom
+            "LATTICE_ROTATION": [float(v) for v in lattice_rotation().ravel()],
+            "ZOOM_IN_ROOM": ZOOM_IN_ROOM,
+            "DOT_PIXELS_RANGE": list(DOT_PIXELS_RANGE),
+            # calibration.py: the dot sizes the tone is measured at
+            "CALIBRATION_SIZES": [float(v) for v in SIZES],
+        },
     }

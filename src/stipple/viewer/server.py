@@ -1,9 +1,12 @@
 """``stipple view``: a small HTTP server for the built viewer and one model.
 
 It serves exactly the files of the built viewer (a table made when it starts, so no request
-path ever reaches the file system), the model given on the command line, and the noise textures
-of other seeds and resolutions, computed by ``stipple.noise``. Anything else, also any path with
-``..``, a backslash or an encoded separator, gets 404; there are no directory listings.
+path ever reaches the file system), the model given on the command line, and what the page draws
+with for other seeds and resolutions than the built files hold: noise textures computed by
+``stipple.noise``, round dots' point sets by ``stipple.pointset`` and their tone calibrations by
+``stipple.calibration`` (measured through OpenGL, on one thread that owns the context). Anything
+else, also any path with ``..``, a backslash or an encoded separator, gets 404; there are no
+directory listings.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import json
 import mimetypes
 import re
 import threading
+from concurrent.futures import ThreadPoolExecutor
 from functools import lru_cache
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -20,12 +24,18 @@ from importlib import resources
 from pathlib import Path
 from typing import Callable
 
+from ..calibration import SIZES
 from ..errors import UsageError
+from ..noise import KINDS as NOISE_KINDS
 from ..noise import NOISE_RES_RANGE
-from .scene import encode_noise
+from ..pointset import KINDS as POINT_KINDS
+from .scene import encode_dot_table, encode_noise, encode_points
 
 STATIC_PACKAGE_DIR = ("viewer", "static")
-_NOISE_PATH = re.compile(r"^/api/noise/(\d{1,3})-(\d{1,10})\.stpl$")
+# the names of scene.noise_name, points_name and dot_table_name under /api/
+_NOISE_PATH = re.compile(r"^/api/noise-([a-z]{1,8})-(\d{1,3})-(\d{1,10})\.stpl$")
+_POINTS_PATH = re.compile(r"^/api/points-([a-z]{1,8})-(\d{1,10})\.stpl$")
+_DOT_TABLE_PATH = re.compile(r"^/api/dot-table-([a-z]{1,8})-(\d{1,10})-d(\d{1,2}(?:\.\d{1,3})?)\.stpl$")
 _TYPES = {".js": "text/javascript", ".css": "text/css", ".html": "text/html; charset=utf-8",
           ".json": "application/json", ".stpl": "application/octet-stream",
           ".svg": "image/svg+xml", ".png": "image/png"}
@@ -54,8 +64,41 @@ def check_built(root: Path) -> None:
 
 
 @lru_cache(maxsize=8)
-def _noise(res: int, seed: int) -> bytes:
-    return encode_noise(res, seed)
+def _noise(kind: str, res: int, seed: int) -> bytes:
+    return encode_noise(res, seed, kind)
+
+
+@lru_cache(maxsize=8)
+def _points(kind: str, seed: int) -> bytes:
+    return encode_points(kind, seed)
+
+
+@lru_cache(maxsize=32)
+def _dot_table(kind: str, seed: int, dot_pixels: float) -> bytes:
+    return encode_dot_table(kind, seed, dot_pixels)
+
+
+def _computed(path: str, gl_thread: ThreadPoolExecutor) -> bytes | None:
+    """The noise, point set or calibration a path of the API names, or None for any other."""
+    match = _NOISE_PATH.match(path)
+    if match:
+        kind, res, seed = match.group(1), int(match.group(2)), int(match.group(3))
+        if (kind in NOISE_KINDS and NOISE_RES_RANGE[0] <= res <= NOISE_RES_RANGE[1]
+                and seed < 2**32):
+            return _noise(kind, res, seed)
+        return None
+    match = _POINTS_PATH.match(path)
+    if match:
+        kind, seed = match.group(1), int(match.group(2))
+        if kind in POINT_KINDS and seed < 2**32:
+            return _points(kind, seed)
+        return None
+    match = _DOT_TABLE_PATH.match(path)
+    if match:
+        kind, seed, size = match.group(1), int(match.group(2)), float(match.group(3))
+        if kind in POINT_KINDS and seed < 2**32 and size in SIZES:
+            return gl_thread.submit(_dot_table, kind, seed, size).result()
+    return None
 
 
 class ViewerServer(ThreadingHTTPServer):
@@ -64,6 +107,10 @@ class ViewerServer(ThreadingHTTPServer):
     def __init__(self, address: tuple[str, int], files: dict[str, Path],
                  scene: bytes | None, scene_name: str | None):
         self.files, self.scene, self.scene_name = files, scene, scene_name
+        # The tone calibration of a seed that is neither shipped nor cached is measured by
+        # drawing: the GL context is made on, and used from, this one thread alone (a context
+        # is current on the thread that made it); requests wait for it.
+        self.gl_thread = ThreadPoolExecutor(max_workers=1, thread_name_prefix="stipple-view-gl")
         super().__init__(address, ViewerRequestHandler)
         port = self.server_address[1]
         # On loopback, only requests that name this machine by a loopback name are answered:
@@ -123,12 +170,16 @@ class ViewerRequestHandler(BaseHTTPRequestHandler):
         if path == "/api/scene.stpl" and server.scene is not None:
             self._send(HTTPStatus.OK, server.scene, "application/octet-stream", head)
             return
-        match = _NOISE_PATH.match(path)
-        if match:
-            res, seed = int(match.group(1)), int(match.group(2))
-            if NOISE_RES_RANGE[0] <= res <= NOISE_RES_RANGE[1] and seed < 2**32:
-                self._send(HTTPStatus.OK, _noise(res, seed), "application/octet-stream", head,
-                           cache=True)
+        if path.startswith("/api/"):
+            try:
+                body = _computed(path, server.gl_thread)
+            except Exception as exc:  # no GL driver for a calibration, a full disk: say so
+                message = f"error: {str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__}\n"
+                self._send(HTTPStatus.INTERNAL_SERVER_ERROR, message.encode(),
+                           "text/plain; charset=utf-8", head)
+                return
+            if body is not None:
+                self._send(HTTPStatus.OK, body, "application/octet-stream", head, cache=True)
                 return
         file = server.files.get(path)
         if file is None:
@@ -173,3 +224,4 @@ def serve(server: ViewerServer, ready: Callable[[str], None] | None = None) -> N
         pass
     finally:
         server.server_close()
+        server.gl_thread.shutdown(wait=False, cancel_futures=True)

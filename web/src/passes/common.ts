@@ -1,9 +1,10 @@
 // What every pass shares: matrices as three.js uniforms, the full-screen triangle, and the
 // shading uniforms of passes/shading.py (lighting, noise binding).
 import * as THREE from "three";
-import type { Mat4 } from "../camera";
+import { invert, multiply, type Framing, type Mat4 } from "../camera";
 import type { NoiseTextures } from "../noise";
-import type { Style } from "../schema";
+import type { DotTextures } from "../pointset";
+import { schema, type Style } from "../schema";
 
 export const mat4 = (m: Mat4) => new THREE.Matrix4().set(...(m as [
   number, number, number, number, number, number, number, number,
@@ -39,6 +40,30 @@ export class Drawable {
   }
 }
 
+// A render target drawing into ``colour`` (a render target's texture three.js has made) and, where
+// given, the depth renderbuffer of ``depthOf``, in a framebuffer of our own: three.js has no
+// target that shares another's attachments (moderngl's framebuffers do it freely).
+export function sharedTarget(renderer: THREE.WebGLRenderer, colour: THREE.WebGLRenderTarget,
+                             depthOf: THREE.WebGLRenderTarget | null = null)
+    : { target: THREE.WebGLRenderTarget; framebuffer: WebGLFramebuffer } {
+  renderer.setRenderTarget(colour); // makes the textures
+  if (depthOf) renderer.setRenderTarget(depthOf);
+  const gl = renderer.getContext() as WebGL2RenderingContext;
+  const texture = (renderer.properties.get(colour.texture) as any).__webglTexture as WebGLTexture;
+  const framebuffer = gl.createFramebuffer()!;
+  renderer.state.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
+  gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, texture, 0);
+  if (depthOf) {
+    const depth = (renderer.properties.get(depthOf) as any).__webglDepthbuffer as WebGLRenderbuffer;
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
+  }
+  renderer.state.bindFramebuffer(gl.FRAMEBUFFER, null);
+  renderer.setRenderTarget(null);
+  const target = new THREE.WebGLRenderTarget(colour.width, colour.height, { depthBuffer: false });
+  (renderer as any).setRenderTargetFramebuffer(target, framebuffer);
+  return { target, framebuffer };
+}
+
 // passes/fullscreen.py: the triangle lib/fullscreen.glsl makes from gl_VertexID; the position
 // attribute is never read, it only tells three.js to draw three vertices.
 let triangle: THREE.BufferGeometry | null = null;
@@ -61,13 +86,63 @@ export function lightingUniforms(style: Style): Record<string, unknown> {
   };
 }
 
-// passes/shading.py bind_noise
-export function noiseUniforms(style: Style, noise: NoiseTextures, noiseScale: number)
+// passes/shading.py bind_noise (round dots read no noise: null)
+export function noiseUniforms(style: Style, noise: NoiseTextures | null, noiseScale: number)
     : Record<string, unknown> {
+  if (!noise) return {};
   const res = style.noise_res as number;
   return {
     t_noise: noise.noise, u_noise_scale: noiseScale,
     u_noise_res: res, u_aa_radius: (style.aa_radius as number) / res,
     t_noise_cdf: noise.cdf, u_noise_cdf_size: noise.cdfSize,
+  };
+}
+
+// passes/shading.py pixel_world: object units one pixel spans at view depth z, as (x, y) in
+// x + y z (the camera is rigid, so camera units are object units)
+export function pixelWorld(projection: Mat4, height: number): [number, number] {
+  const span = 2 / (projection[5] * height);
+  return projection[14] !== 0 ? [0, span] : [span, 0];
+}
+
+// passes/shading.py screen_texel_uniforms: texel dots of one size on the page (NOISE_SCREEN)
+export function screenTexelUniforms(framing: Framing, size: [number, number], texelPixels: number)
+    : Record<string, unknown> {
+  const m = framing.modelView;
+  return {
+    u_noise_depth: new THREE.Vector4(-m[8], -m[9], -m[10], -m[11]),
+    u_noise_pixel_world: new THREE.Vector2(...pixelWorld(framing.projection, size[1])),
+    u_texel_pixels: texelPixels,
+  };
+}
+
+// passes/shading.py DotScale: the dots' diameter in G-buffer pixels, the object units of the
+// point set's finest cells, and of one G-buffer pixel at the default framing
+export interface DotScale { pixels: number; cell: number; reference: number }
+
+// passes/shading.py bind_dots: what the round-dot search (lib/dots.glsl) reads for one view on
+// a ``size`` target; ``capacity``: the dots per pixel the dot passes hold
+export function dotUniforms(framing: Framing, size: [number, number], scale: DotScale,
+                            capacity: number, textures: DotTextures): Record<string, unknown> {
+  const inverse = invert(framing.modelView);
+  let eye: THREE.Vector4;
+  if (framing.projection[14] !== 0) {
+    eye = new THREE.Vector4(inverse[3], inverse[7], inverse[11], 1);
+  } else { // the rotation's image of (0, 0, -1): minus its third column
+    const forward = [-inverse[2], -inverse[6], -inverse[10]];
+    const length = Math.hypot(forward[0], forward[1], forward[2]);
+    eye = new THREE.Vector4(forward[0] / length, forward[1] / length, forward[2] / length, 0);
+  }
+  return {
+    t_points: textures.points, t_dot_density: textures.density,
+    u_object_to_clip: mat4(multiply(framing.projection, framing.modelView)),
+    u_screen_size: new THREE.Vector2(size[0], size[1]),
+    u_eye: eye,
+    u_pixel_world: new THREE.Vector2(...pixelWorld(framing.projection, size[1])),
+    u_lattice: mat3(schema.constants.LATTICE_ROTATION),
+    u_dot_diameter: scale.pixels,
+    u_dot_capacity: capacity,
+    u_cell: scale.cell,
+    u_reference_world: scale.reference,
   };
 }

@@ -1,6 +1,7 @@
 // passes/gbuffer.py: colour (RGBA8: paper brightness and coverage) and camera-space normal
 // (RGBA16F, the view depth in alpha, 0 on paper), written by one draw into two targets.
 import * as THREE from "three";
+import { sharedTarget } from "./common";
 
 export class GBuffer {
   readonly target: THREE.WebGLRenderTarget;
@@ -40,18 +41,11 @@ export class GBuffer {
   // must not have it attached (passes/silhouette_pass.py framebuffer_for).
   colourOnly(renderer: THREE.WebGLRenderer): THREE.WebGLRenderTarget {
     if (this.colourTarget) return this.colourTarget;
-    renderer.setRenderTarget(this.target); // makes the textures
-    const gl = renderer.getContext() as WebGL2RenderingContext;
-    const texture = (renderer.properties.get(this.colour) as any).__webglTexture as WebGLTexture;
-    const framebuffer = gl.createFramebuffer()!;
-    renderer.state.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
-    gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, texture, 0);
-    renderer.state.bindFramebuffer(gl.FRAMEBUFFER, null);
-    const target = new THREE.WebGLRenderTarget(this.size[0], this.size[1], { depthBuffer: false });
-    (renderer as any).setRenderTargetFramebuffer(target, framebuffer);
-    this.colourTarget = target;
-    this.colourFramebuffer = framebuffer;
-    return target;
+    // the colour texture of the MRT target, in a framebuffer alone
+    const made = sharedTarget(renderer, this.target);
+    this.colourTarget = made.target;
+    this.colourFramebuffer = made.framebuffer;
+    return made.target;
   }
 
   dispose(renderer: THREE.WebGLRenderer): void {

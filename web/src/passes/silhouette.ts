@@ -5,7 +5,6 @@ import type { Framing, Mat4 } from "../camera";
 import type { Style } from "../schema";
 import { makeMaterial, setUniforms } from "../shaders";
 import { Drawable, fullscreenTriangle } from "./common";
-import type { GBuffer } from "./gbuffer";
 
 // Pixels before and after a pixel that the edge test compares (silhouette_pass.py line_reach).
 export function lineReach(linePixels: number): [number, number] {
@@ -53,13 +52,14 @@ export class SilhouettePass {
     this.drawable = new Drawable(fullscreenTriangle(), material);
   }
 
-  render(renderer: THREE.WebGLRenderer, source: GBuffer, framing: Framing,
-         box: [number, number, number, number] | null): void {
-    const target = source.colourOnly(renderer);
+  // Lines darken ``target`` in place (the G-buffer's colour alone, or the round dots' picture),
+  // from the G-buffer's ``normal`` and view depth.
+  render(renderer: THREE.WebGLRenderer, target: THREE.WebGLRenderTarget, normal: THREE.Texture,
+         framing: Framing, box: [number, number, number, number] | null): void {
     target.scissorTest = box !== null;
     if (box) target.scissor.set(...box);
     setUniforms(this.drawable.material, {
-      t_normal: source.normal,
+      t_normal: normal,
       ...viewUniforms(framing.projection),
       u_target_size: new THREE.Vector2(...this.size),
       u_reach: this.reach,
@@ -69,6 +69,7 @@ export class SilhouettePass {
     });
     renderer.setRenderTarget(target);
     this.drawable.render(renderer);
+    target.scissorTest = false;
   }
 
   dispose(): void { this.drawable.dispose(); }

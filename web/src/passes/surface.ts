@@ -116,7 +116,7 @@ export class SurfacePass {
   get material(): THREE.RawShaderMaterial { return this.drawable.material; }
 
   render(renderer: THREE.WebGLRenderer, target: GBuffer, framing: Framing, noiseScale: number,
-         noise: NoiseTextures): void {
+         noise: NoiseTextures | null): void {
     target.clear(renderer);
     this.order?.update(framing.modelView);
     const normalMatrix = transpose3(invert3(upper3(framing.modelView)));

@@ -112,7 +112,7 @@ export class VolumePass {
   get material(): THREE.RawShaderMaterial { return this.drawable.material; }
 
   render(renderer: THREE.WebGLRenderer, target: GBuffer, framing: Framing, noiseScale: number,
-         noise: NoiseTextures): void {
+         noise: NoiseTextures | null): void {
     target.clear(renderer);
     const modelView = framing.modelView;
     const mvp = multiply(framing.projection, modelView);

@@ -1,0 +1,158 @@
+// passes/dots.py DotPasses (--dots round): the G-buffer's dot records become discs on the page.
+// compact (tile resolution: each tile's four most needed records, dots/compact.glsl) -> thin
+// (THIN_ROUNDS greedy rounds and a last one, ping-ponging between two RGBA32UI tile targets
+// with DOT_BORDER empty tiles around the grid, dots/thin.glsl) -> fill (full resolution, where
+// the scene drew: a depth test GREATER against the G-buffer's depth, dots/fill.glsl). The tile
+// size is a define, so every loop has a fixed length, as in Python.
+import * as THREE from "three";
+import { schema } from "../schema";
+import { makeMaterial, setUniforms } from "../shaders";
+import { Drawable, fullscreenTriangle, sharedTarget } from "./common";
+import type { GBuffer } from "./gbuffer";
+
+const { DOT_BORDER, DOT_EMPTY, THIN_ROUNDS, TILE_ROOM } = schema.constants;
+const EMPTY_TILE = new Uint32Array([DOT_EMPTY, DOT_EMPTY, DOT_EMPTY, DOT_EMPTY]);
+
+type Box = [number, number, number, number];
+
+// dots.py tile_size: pixels per tile side, a dot diameter and one pixel for an anti-aliased edge
+export function tileSize(dotPixels: number, analytic: boolean): number {
+  return Math.max(Math.ceil(dotPixels + (analytic ? 1 : 0)), 1);
+}
+
+// dots.py tile_capacity: dots per pixel the tiles hold with room to spare (u_dot_capacity)
+export function tileCapacity(tile: number): number {
+  return (4 * TILE_ROOM) / (tile * tile);
+}
+
+function tileTarget(width: number, height: number): THREE.WebGLRenderTarget {
+  const target = new THREE.WebGLRenderTarget(width, height, {
+    depthBuffer: false, stencilBuffer: false, generateMipmaps: false,
+    type: THREE.UnsignedIntType, format: THREE.RGBAIntegerFormat, internalFormat: "RGBA32UI",
+    minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter,
+  });
+  target.texture.colorSpace = THREE.NoColorSpace;
+  return target;
+}
+
+export interface DotOptions {
+  analytic: boolean;
+  threeTone: boolean;
+  thinned: boolean;        // false: white noise, drawn as the points fall
+  linearPicture: boolean;  // the ssaa resolve reads the picture with bilinear taps
+}
+
+export class DotPasses {
+  static readonly shaders = ["dots/compact.glsl", "dots/thin.glsl", "dots/fill.glsl"];
+  readonly tile: number;
+  readonly tiles: [number, number];
+  readonly picture: THREE.WebGLRenderTarget;
+  private readonly ping: THREE.WebGLRenderTarget;
+  private readonly pong: THREE.WebGLRenderTarget;
+  private readonly compact: Drawable;
+  private readonly thin: Drawable;
+  private readonly thinLast: Drawable;
+  private readonly fill: Drawable;
+  private fillTarget: { target: THREE.WebGLRenderTarget; framebuffer: WebGLFramebuffer } | null = null;
+  private result: THREE.WebGLRenderTarget; // the tiles the fill reads: where the last round wrote
+
+  constructor(readonly size: [number, number], readonly dotPixels: number,
+              private readonly options: DotOptions) {
+    this.tile = tileSize(dotPixels, options.analytic);
+    this.tiles = [Math.ceil(size[0] / this.tile), Math.ceil(size[1] / this.tile)];
+    const bordered = [this.tiles[0] + 2 * DOT_BORDER, this.tiles[1] + 2 * DOT_BORDER];
+    this.ping = tileTarget(bordered[0], bordered[1]);
+    this.pong = tileTarget(bordered[0], bordered[1]);
+    const filter = options.linearPicture ? THREE.LinearFilter : THREE.NearestFilter;
+    this.picture = new THREE.WebGLRenderTarget(size[0], size[1], {
+      depthBuffer: false, stencilBuffer: false, generateMipmaps: false,
+      type: THREE.UnsignedByteType, format: THREE.RGBAFormat, minFilter: filter, magFilter: filter,
+    });
+    this.picture.texture.colorSpace = THREE.NoColorSpace;
+    const defines = { DOT_TILE: this.tile, TONE_THREE: options.threeTone,
+                      DOTS_UNTHINNED: !options.thinned };
+    const pass = (shader: string, extra: Record<string, boolean> = {}, depth = false) =>
+      new Drawable(fullscreenTriangle(), makeMaterial(shader, { ...defines, ...extra },
+                                                      { depthTest: depth, depthWrite: false }));
+    this.compact = pass("dots/compact.glsl");
+    this.thin = pass("dots/thin.glsl");
+    this.thinLast = pass("dots/thin.glsl", { THIN_LAST: true });
+    this.fill = pass("dots/fill.glsl", { AA_ANALYTIC: options.analytic, FULLSCREEN_FAR: true }, true);
+    this.fill.material.depthFunc = THREE.GreaterDepth;
+    this.result = this.ping;
+  }
+
+  // dots.py tile_box: the texels of the tiles holding the pixels of ``box``, one tile around,
+  // in the bordered tile textures
+  tileBox(box: Box | null): Box {
+    if (box === null) return [DOT_BORDER, DOT_BORDER, this.tiles[0], this.tiles[1]];
+    const tile = this.tile;
+    const x0 = Math.max(Math.floor(box[0] / tile) - 1, 0), y0 = Math.max(Math.floor(box[1] / tile) - 1, 0);
+    const x1 = Math.min(Math.ceil((box[0] + box[2]) / tile) + 1, this.tiles[0]);
+    const y1 = Math.min(Math.ceil((box[1] + box[3]) / tile) + 1, this.tiles[1]);
+    return [x0 + DOT_BORDER, y0 + DOT_BORDER, Math.max(x1 - x0, 0), Math.max(y1 - y0, 0)];
+  }
+
+  private draw(renderer: THREE.WebGLRenderer, pass: Drawable, target: THREE.WebGLRenderTarget,
+               box: Box | null, values: Record<string, unknown>): void {
+    target.scissorTest = box !== null;
+    if (box) target.scissor.set(...box);
+    setUniforms(pass.material, values);
+    renderer.setRenderTarget(target);
+    pass.render(renderer);
+    target.scissorTest = false;
+  }
+
+  private toneValues(density: THREE.Texture): Record<string, unknown> {
+    return { u_dot_diameter: this.dotPixels, t_dot_density: density };
+  }
+
+  renderCompact(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, density: THREE.Texture,
+                box: Box | null): void {
+    const gl = renderer.getContext() as WebGL2RenderingContext;
+    for (const target of [this.ping, this.pong]) {
+      // every tile outside the box must read as empty to the passes after
+      target.scissorTest = false;
+      renderer.setRenderTarget(target);
+      gl.clearBufferuiv(gl.COLOR, 0, EMPTY_TILE);
+    }
+    this.draw(renderer, this.compact, this.ping, this.tileBox(box), {
+      ...this.toneValues(density), t_colour: gbuffer.colour, t_normal: gbuffer.normal,
+    });
+  }
+
+  // the thinning rounds, ping-ponging between the two tile targets
+  renderThin(renderer: THREE.WebGLRenderer, density: THREE.Texture, box: Box | null): void {
+    const tiles = this.tileBox(box);
+    let source = this.ping, target = this.pong;
+    const rounds = this.options.thinned ? THIN_ROUNDS + 1 : 0;
+    for (let round = 0; round < rounds; round++) {
+      const pass = round === THIN_ROUNDS ? this.thinLast : this.thin;
+      this.draw(renderer, pass, target, tiles, { ...this.toneValues(density), t_tiles: source.texture });
+      [source, target] = [target, source];
+    }
+    this.result = source;
+  }
+
+  // The picture, drawn only where the scene drew (the depth test lets a software rasteriser
+  // skip bare paper before shading it); dots end at the outline.
+  renderFill(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, density: THREE.Texture,
+             box: Box | null): void {
+    this.fillTarget ??= sharedTarget(renderer, this.picture, gbuffer.target);
+    this.picture.scissorTest = false;
+    renderer.setRenderTarget(this.picture);
+    renderer.setClearColor(0xffffff, 0);
+    renderer.clear(true, false, false);
+    this.draw(renderer, this.fill, this.fillTarget.target, box, {
+      ...this.toneValues(density), t_colour: gbuffer.colour, t_tiles: this.result.texture,
+    });
+  }
+
+  dispose(renderer: THREE.WebGLRenderer): void {
+    for (const pass of [this.compact, this.thin, this.thinLast, this.fill]) pass.dispose();
+    if (this.fillTarget) {
+      (renderer.getContext() as WebGL2RenderingContext).deleteFramebuffer(this.fillTarget.framebuffer);
+    }
+    for (const target of [this.ping, this.pong, this.picture]) target.dispose();
+  }
+}
