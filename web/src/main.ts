@@ -6,6 +6,7 @@ import { fetchScene, Viewer } from "./app";
 import { shaderSource } from "./shaders";
 import { schema, styleToToml } from "./schema";
 import { Pipeline } from "./renderer";
+import { densityTable } from "./pointset";
 
 async function serverConfig(): Promise<{ server: boolean; scene: string | null; name: string | null }> {
   try {
@@ -117,6 +118,11 @@ async function main(): Promise<void> {
       return { wall, gpu: viewer.timer.count ? viewer.timer.median() : null };
     },
     supersampling: () => Pipeline.supersampling(viewer.style),
+    // the tone calibration the page uploads for round dots of ``dotPixels`` (G-buffer pixels)
+    async densityTable(kind: string, seed: number, dotPixels: number) {
+      const table = await densityTable(kind, seed, dotPixels, viewer.served);
+      return { values: Array.from(table.values), shape: table.shape };
+    },
   };
   document.body.dataset.ready = "true";
   update();
