@@ -25,10 +25,13 @@ from scipy import ndimage
 
 import stipple
 from stipple.gpu.programs import build_source
+from stipple import metrics
 from stipple.io.mesh import bunny
+from stipple.passes.dots import tile_size
 from stipple.passes.shading import style_defines
 from stipple.viewer.scene import decode
 
+from conftest import PAPER
 from viewer_browser import STIPPLE, ViewerPage, built_viewer, chromium, stipple_view
 
 SIZE = (480, 360)
@@ -104,10 +107,19 @@ def test_page_loads_without_errors_and_draws_the_bunny_in_stipples(page):
     assert 0.15 < covered.mean() < 0.6
     assert set(np.unique(grey[covered])) <= {0, 255}  # black dots on white, nothing between
     assert 0.2 < ink_fraction(grey, coverage) < 0.7
-    # stipples, not solid areas: most ink pixels touch paper
-    ink = (grey < 128) & covered
-    isolated = ink & ~ndimage.binary_erosion(ink)
-    assert isolated.sum() / ink.sum() > 0.6
+    # round dots of the default size, not solid areas: the dots are discs of --dot-size, and in
+    # the light tones (under 30% ink seen from a distance) most of the ink lies in single dots
+    style = stipple.Style()
+    assert style.dots == "round"
+    disc = np.pi * (style.dot_size / 2) ** 2
+    inside = ndimage.binary_erosion(covered, iterations=4)
+    dots = metrics.dot_components(grey, inside)
+    assert len(dots.areas) > 200
+    assert np.median(dots.areas) == pytest.approx(disc, rel=0.2)
+    ink = (grey < 128).astype(float)
+    light = ndimage.binary_opening(inside & (ndimage.gaussian_filter(ink, 4) < 0.3), iterations=3)
+    light_dots = metrics.dot_components(grey, light)
+    assert light_dots.single(disc).mean() > 0.8 and light_dots.single_ink_fraction(disc) > 0.5
     assert (grey[~covered] == 255).all()  # paper around the model
 
 
@@ -121,27 +133,55 @@ def test_the_frame_time_readout_names_its_clock(page):
     assert "ms a frame" in text and ("timer query" in text or "wall clock" in text)
 
 
-def test_the_page_compiles_the_shaders_python_builds(page):
-    page.set_style(silhouettes=True, aa="tangent:8", lighting="gamma", gamma=2.0)
-    page.wait_drawn()
-    # three.js names every RawShaderMaterial program by two defines after the version line;
-    # beside those the driver gets Python's build_source byte for byte
+def compiled_programs(page: ViewerPage) -> set[tuple[str, str]]:
+    """The (vertex, fragment) sources the page's programs were compiled from. three.js names
+    every RawShaderMaterial program by two defines after the version line; beside those the
+    driver gets Python's build_source byte for byte."""
     def without_names(source):
         lines = source.split("\n")
         assert lines[1].startswith("#define SHADER_TYPE ")
         assert lines[2].startswith("#define SHADER_NAME ")
         return "\n".join(lines[:1] + lines[3:])
 
-    compiled = {(without_names(p["vertex"]), without_names(p["fragment"]))
-                for p in page.js("() => window.stipple.programSources()")}
-    style = stipple.Style(silhouettes=True, aa="tangent:8", lighting="gamma", gamma=2.0)
-    surface = (build_source("surface/surface.glsl", "vertex", "webgl2", style_defines(style)),
-               build_source("surface/surface.glsl", "fragment", "webgl2", style_defines(style)))
+    return {(without_names(p["vertex"]), without_names(p["fragment"]))
+            for p in page.js("() => window.stipple.programSources()")}
+
+
+def python_program(name: str, defines: dict) -> tuple[str, str]:
+    return tuple(build_source(name, stage, "webgl2", defines) for stage in ("vertex", "fragment"))
+
+
+def test_the_page_compiles_the_shaders_python_builds(page):
+    page.set_style(**PAPER, silhouettes=True, aa="tangent:8", lighting="gamma", gamma=2.0)
+    page.wait_drawn()
+    compiled = compiled_programs(page)
+    style = stipple.Style(**PAPER, silhouettes=True, aa="tangent:8", lighting="gamma", gamma=2.0)
+    assert python_program("surface/surface.glsl", style_defines(style)) in compiled
     silhouette_defines = {"DEPTH_FROM_TEXTURE": False, "DIAGONAL_REACH": False}
-    silhouette = tuple(build_source("post/silhouette.glsl", stage, "webgl2", silhouette_defines)
-                       for stage in ("vertex", "fragment"))
-    assert surface in compiled
-    assert silhouette in compiled
+    assert python_program("post/silhouette.glsl", silhouette_defines) in compiled
+
+
+@pytest.mark.parametrize("overrides", [{}, {"tone": "three-tone", "aa": "analytic",
+                                            "noise": "white", "dot_size": 4.5}])
+def test_the_page_compiles_the_round_dot_passes_python_builds(page, overrides):
+    """The scene pass's dot search and the three dot passes (passes/dots.py DotPasses: the tile
+    a dot diameter wide, plus a pixel for analytic edges), from the very sources Python uses."""
+    page.set_style(**overrides)
+    page.wait_drawn()
+    compiled = compiled_programs(page)
+    style = stipple.Style(**overrides)
+    assert style_defines(style)["DOTS_ROUND"]
+    assert python_program("surface/surface.glsl", style_defines(style)) in compiled
+    analytic = style.aa == "analytic"
+    defines = {"DOT_TILE": tile_size(float(style.dot_size), analytic),
+               "TONE_THREE": style.tone == "three-tone", "DOTS_UNTHINNED": style.noise == "white"}
+    assert python_program("dots/compact.glsl", defines) in compiled
+    assert python_program("dots/fill.glsl", {**defines, "AA_ANALYTIC": analytic,
+                                             "FULLSCREEN_FAR": True}) in compiled
+    thinned = {python_program("dots/thin.glsl", defines),
+               python_program("dots/thin.glsl", {**defines, "THIN_LAST": True})}
+    # white noise is drawn as it falls: no thinning round runs, none is compiled
+    assert (thinned <= compiled) == (style.noise == "blue")
 
 
 # -- controls change the picture the expected way --------------------------------------------
@@ -249,10 +289,12 @@ def test_a_dropped_style_file_sets_the_style_and_a_bad_one_is_refused(page):
     style = page.js("() => window.stipple.viewer.style")
     assert style == {**stipple.load_style("charcoal").to_dict(), "noise_scale": None,
                      "light": [-1.0, 1.0, 1.0]} | {"light": style["light"]}
-    assert style["gamma"] == 2.0 and style["aa"] == "tangent:8" and style["silhouettes"]
+    charcoal = stipple.load_style("charcoal")
+    assert (style["gamma"], style["aa"], style["silhouettes"]) == (
+        charcoal.gamma, charcoal.aa, charcoal.silhouettes) != (None, stipple.Style().aa, False)
     drop_file(page, "bad.toml", b"gamma = 'high'\n")
     assert "gamma" in page.message
-    assert page.js("() => window.stipple.viewer.style.gamma") == 2.0
+    assert page.js("() => window.stipple.viewer.style.gamma") == charcoal.gamma
 
 
 # -- what the viewer finds renders the same in batch --------------------------------------------
@@ -299,6 +341,8 @@ def test_a_style_saved_from_the_panel_renders_the_same_look_in_stipple_render(
     ("stipple", {"aa": "ssaa:2", "silhouettes": True, "line_width": 2.5}, {"view": (15, 5)}),
     ("stipple", {"aa": "analytic", "noise_filter": "linear", "seed": 0}, {"view": (90, 0)}),
     ("pen-ink", {"tone": "plain"}, {"view": (10, 30), "projection": "ortho"}),
+    ("paper", {"silhouettes": True}, {"view": (30, 10)}),
+    ("paper", {"aa": "tangent:8", "noise_filter": "linear"}, {"view": (-30, 0)}),
 ])
 def test_parity_with_stipple_render(page, style, overrides, camera):
     """Same style, camera, seed and size: mean tone over the model within 0.02, and the line
@@ -327,6 +371,143 @@ def test_parity_with_stipple_render(page, style, overrides, camera):
         assert py_lines.sum() > 500
         assert (lines & py_lines).sum() / py_lines.sum() >= 0.9
         assert (lines & py_lines).sum() / lines.sum() >= 0.9
+
+
+# -- the same dots as stipple render ----------------------------------------------------------
+
+# Mean absolute difference of the two pictures after a Gaussian blur of SAME_DOTS_SIGMA pixels
+# (conftest.blurred_difference): the page and Python draw the same dots to the pixel on
+# llvmpipe (0.0); a few dots rounded the other way stay far below it; every dot displaced by two
+# pixels gives about 0.06, dots half a pixel larger about 0.08, unthinned dots about 0.12.
+SAME_DOTS_TOLERANCE = 0.015
+SAME_DOTS_SIGMA = 2.0
+
+
+def assert_same_dots(name: str, viewer: tuple[np.ndarray, np.ndarray],
+                     python: tuple[np.ndarray, np.ndarray]) -> None:
+    """The viewer's picture draws the dots of Python's: the same coverage, the same picture
+    after a blur, as many dots and as much ink. On failure both pictures and a magnified
+    difference are written to tests/output/."""
+    from PIL import Image
+
+    from conftest import OUTPUT, blurred_difference
+
+    (grey, coverage), (py_grey, py_coverage) = viewer, python
+    covered, py_covered = coverage > 0, py_coverage > 0
+    assert (covered & py_covered).sum() / (covered | py_covered).sum() > 0.98
+    difference = blurred_difference(grey, py_grey, SAME_DOTS_SIGMA)
+    # the tolerance tells dots apart: Python's own dots, displaced by two pixels, fail it
+    displaced = blurred_difference(np.roll(py_grey, 2, axis=1), py_grey, SAME_DOTS_SIGMA)
+    assert displaced > 2 * SAME_DOTS_TOLERANCE
+    if difference > SAME_DOTS_TOLERANCE:
+        OUTPUT.mkdir(exist_ok=True)
+        Image.fromarray(np.concatenate([grey, py_grey], axis=1)).save(
+            OUTPUT / f"viewer-{name}-viewer-and-python.png")
+        diff = np.abs(grey.astype(np.int16) - py_grey.astype(np.int16)).astype(np.uint8)
+        Image.fromarray(255 - diff).save(OUTPUT / f"viewer-{name}-diff.png")
+    assert difference <= SAME_DOTS_TOLERANCE, f"{name}: blurred difference {difference:.4f}"
+    inside = ndimage.binary_erosion(covered & py_covered, iterations=3)
+    count, py_count = dot_count(grey, inside), dot_count(py_grey, inside)
+    assert py_count > 100
+    assert count == pytest.approx(py_count, rel=0.03)
+    # mean ink, three-tone's grey counted as half
+    assert metrics.ink_fraction(grey, inside) == pytest.approx(
+        metrics.ink_fraction(py_grey, inside), abs=0.01)
+
+
+def dot_count(grey: np.ndarray, mask: np.ndarray) -> int:
+    """Dots wholly inside ``mask``: black ones, and three-tone's grey ones (mid greys)."""
+    black = metrics.dot_components(grey, mask)
+    mid = np.where((grey > 64) & (grey < 192), 0, 255).astype(np.uint8)
+    return len(black.areas) + len(metrics.dot_components(mid, mask).areas)
+
+
+def viewer_and_python(page: ViewerPage, render, preset: str, overrides: dict, camera: dict):
+    """The page's picture and ``render``'s (stipple.render or render_volume bound to the model)
+    for one preset, style overrides and camera (the rest of the camera as Camera's defaults)."""
+    as_json = lambda d: {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
+    page.js("name => window.stipple.viewer.applyPreset(name)", preset)
+    page.set_style(transparent=True, **as_json(overrides))
+    page.set_camera(**as_json({"view": (0, 0), "zoom": 1.0, "projection": "perspective",
+                               **camera}))
+    viewer = page.picture()
+    assert page.message == ""
+    python = np.asarray(render(preset, size=SIZE, transparent=True, **overrides, **camera))
+    return viewer, (python[..., 0], python[..., 1])
+
+
+@pytest.mark.parametrize("name, preset, overrides, camera", [
+    ("stipple", "stipple", {}, {"view": (0, 0)}),
+    ("charcoal", "charcoal", {}, {"view": (-40, 20), "zoom": 1.3}),
+    ("pen-ink", "pen-ink", {}, {"view": (30, 10)}),
+    ("three-tone", "three-tone", {}, {"view": (60, -10)}),
+    ("white", "stipple", {"noise": "white"}, {"view": (0, 0)}),
+    ("ssaa", "stipple", {"aa": "ssaa:2", "silhouettes": True}, {"view": (15, 5)}),
+    ("large-ortho", "stipple", {"dot_size": 6.0}, {"view": (10, 0), "projection": "ortho"}),
+    ("near", "stipple", {}, {"view": (-20, 10), "zoom": 2.5}),
+    ("object-scaled", "stipple", {"dot_scaling": "object", "dot_size": 2.0}, {"zoom": 1.6}),
+    ("paper-texels", "paper", {}, {"view": (0, 0)}),
+    ("screen-texels", "stipple", {"dots": "texel"}, {"view": (20, 0), "zoom": 0.6}),
+    ("blue-texels", "paper", {"noise": "blue", "aa": "tangent:8"}, {"view": (0, 0)}),
+])
+def test_the_viewer_draws_the_dots_stipple_render_draws(page, name, preset, overrides, camera):
+    """Round dots (the default and every preset, white noise, ssaa, large dots, a near view,
+    dots that scale with the object) and the paper's texel dots: the page's picture of the
+    bunny is stipple.render's for the same style and view."""
+    mesh = bunny()
+    viewer, python = viewer_and_python(
+        page, lambda preset, **kw: stipple.render(mesh, preset, **kw), preset, overrides, camera)
+    assert_same_dots(name, viewer, python)
+    if overrides.get("tone", stipple.load_style(preset).tone) == "three-tone":
+        grey, coverage = viewer  # grey dots on paper, black dots on grey
+        levels = np.bincount(grey[coverage > 0], minlength=256) / (coverage > 0).sum()
+        assert levels[127:129].sum() > 0.1 and levels[0] > 0.05 and levels[255] > 0.1
+
+
+@pytest.fixture(scope="module")
+def sphere_url(tmp_path_factory):
+    import trimesh
+
+    from conftest import sphere_mesh
+
+    path = tmp_path_factory.mktemp("sphere") / "sphere.ply"
+    trimesh.Trimesh(*sphere_mesh(), process=False).export(path)
+    with stipple_view(str(path)) as (_process, url):
+        yield url, path
+
+
+@pytest.mark.parametrize("preset, overrides", [
+    ("stipple", {}), ("three-tone", {}), ("stipple", {"dot_size": 12.0, "aa": "analytic"}),
+])
+def test_the_viewer_draws_the_sphere_s_dots_as_stipple_render(browser, sphere_url, preset,
+                                                              overrides):
+    url, path = sphere_url
+    page = ViewerPage(browser, url, SIZE)
+    try:
+        viewer, python = viewer_and_python(
+            page, lambda preset, **kw: stipple.render(path, preset, **kw), preset, overrides,
+            {"view": (20, 15)})
+        assert_same_dots(f"sphere-{preset}-{len(overrides)}", viewer, python)
+        if overrides.get("dot_size") == 12.0:  # large dots: discs, round on the page
+            grey, coverage = viewer
+            dots = metrics.dot_components(grey, ndimage.binary_erosion(coverage > 0, iterations=3))
+            disc = np.pi * 6.0 ** 2
+            single = dots.single(disc)
+            assert single.sum() > 20
+            assert np.median(dots.roundness[single]) <= 1.10
+            assert np.median(dots.areas[single]) == pytest.approx(disc, rel=0.2)
+    finally:
+        page.page.close()
+
+
+def test_the_page_interpolates_the_tone_calibration_as_python_does(page):
+    from stipple.calibration import density_table
+
+    for dot_pixels in (3.0, 3.5, 7.25, 1.0, 40.0):
+        table = page.js("([kind, size]) => window.stipple.densityTable(kind, 0, size)",
+                        ["blue", dot_pixels])
+        values = np.asarray(table["values"], dtype=np.float32).reshape(table["shape"])
+        np.testing.assert_allclose(values, density_table("blue", 0, dot_pixels), rtol=1e-6)
 
 
 def test_an_orbit_by_mouse_gives_camera_flags_that_stipple_render_follows(page, bunny_ply,
@@ -443,15 +624,37 @@ def listening_addresses(port: int) -> set[str]:
     return found
 
 
-def test_stipple_view_noise_for_any_seed_is_python_s(bunny_url):
+@pytest.mark.parametrize("kind", ["white", "blue"])
+def test_stipple_view_noise_for_any_seed_is_python_s(bunny_url, kind):
     from stipple.noise import linear_filter_cdf, noise_levels
 
-    status, body = get(bunny_url, "/api/noise/16-7.stpl")
+    status, body = get(bunny_url, f"/api/noise-{kind}-16-7.stpl")
     assert status == 200
     header, arrays = decode(body)
-    assert header["res"] == 16 and header["seed"] == 7
-    assert np.array_equal(arrays["levels"], noise_levels(16, 7))
-    assert np.array_equal(arrays["cdf"], linear_filter_cdf(16, 7))
+    assert (header["noise"], header["res"], header["seed"]) == (kind, 16, 7)
+    assert np.array_equal(arrays["levels"], noise_levels(16, 7, kind))
+    assert np.array_equal(arrays["cdf"], linear_filter_cdf(16, 7, kind=kind))
+
+
+def test_stipple_view_serves_python_s_point_sets_and_tone_calibrations(bunny_url):
+    from stipple.calibration import SIZES, measured_table
+    from stipple.pointset import point_texels
+
+    status, body = get(bunny_url, "/api/points-white-7.stpl")
+    assert status == 200
+    header, arrays = decode(body)
+    assert (header["noise"], header["seed"]) == ("white", 7)
+    assert np.array_equal(arrays["texels"], point_texels("white", 7))
+    status, body = get(bunny_url, "/api/dot-table-blue-0-d3.stpl")
+    assert status == 200
+    header, arrays = decode(body)
+    assert header["dot_pixels"] == 3.0
+    assert np.array_equal(arrays["table"], measured_table("blue", 0, 3.0))
+    assert 5.0 not in SIZES  # the tables are those of the measured sizes alone
+    for path in ["/api/dot-table-blue-0-d5.stpl", "/api/points-pink-0.stpl",
+                 "/api/noise-pink-16-0.stpl", "/api/points-blue-99999999999.stpl",
+                 "/api/noise/16-7.stpl"]:
+        assert get(bunny_url, path)[0] == 404, path
 
 
 @pytest.mark.parametrize("content, suffix, code, words", [
@@ -498,6 +701,46 @@ def test_stipple_view_shows_a_volume(browser):
         page.js("() => window.stipple.viewer.setVolumeField('ranges', ['250:600=0.05', '600:=1'])")
         grey_dvr, coverage_dvr = page.picture()
         assert (coverage_dvr > 0).sum() > covered.sum()  # the faint aorta shows around the stent
+        page.page.close()
+
+
+@pytest.mark.parametrize("volume, preset, overrides", [
+    ({}, "stipple", {}),
+    ({}, "three-tone", {}),
+    ({"mode": "dvr"}, "stipple", {"silhouettes": True}),
+])
+def test_the_viewer_draws_a_volume_s_round_dots_as_stipple_volume(browser, volume, preset,
+                                                                  overrides):
+    """Round dots through the volume ray caster (iso and dvr), as render_volume draws them."""
+    skull = Path(stipple.__file__).parent / "data" / "skull.nrrd"
+    with stipple_view(str(skull)) as (_process, url):
+        page = ViewerPage(browser, url, SIZE)
+        try:
+            for name, value in volume.items():
+                page.js("([k, v]) => window.stipple.viewer.setVolumeField(k, v)", [name, value])
+            viewer, python = viewer_and_python(
+                page, lambda preset, **kw: stipple.render_volume(skull, preset, **volume, **kw),
+                preset, overrides, {"view": (20, 10)})
+            assert_same_dots(f"skull-{volume.get('mode', 'iso')}-{preset}", viewer, python)
+            assert page.errors == []
+        finally:
+            page.page.close()
+
+
+def test_composited_dvr_with_round_dots_is_refused_as_python_refuses_it(browser):
+    stent = Path(stipple.__file__).parent / "data" / "stent.nrrd"
+    with stipple_view(str(stent)) as (_process, url):
+        page = ViewerPage(browser, url, SIZE)
+        page.js("() => window.stipple.viewer.setVolumeField('mode', 'dvr')")
+        page.js("() => window.stipple.viewer.setVolumeField('composite', true)")
+        page.page.wait_for_function("window.stipple.viewer.message.includes('--composite')",
+                                    timeout=30_000)
+        assert "--dots texel" in page.message
+        with pytest.raises(stipple.UsageError, match="--composite"):
+            stipple.render_volume(stent, size=SIZE, mode="dvr", composite=True)
+        page.set_style(**PAPER)  # the paper's texel dots composite every sample
+        page.wait_drawn()
+        page.page.wait_for_function("window.stipple.viewer.message === ''", timeout=30_000)
         page.page.close()
 
 
@@ -549,7 +792,9 @@ def test_the_panel_itself_drives_the_style_and_the_picture(page):
     controller(page, "preset").locator("select").select_option("pen-ink")
     page.wait_drawn()
     style = page.js("() => window.stipple.viewer.style")
-    assert style["gamma"] == 2.7 and style["silhouettes"] is True and style["dot_size"] == 1.0
+    pen_ink = stipple.load_style("pen-ink")
+    assert (style["gamma"], style["silhouettes"], style["dot_size"]) == (
+        pen_ink.gamma, True, pen_ink.dot_size)
     with_lines, coverage = page.picture()
     controller(page, "silhouettes").locator("input").uncheck()
     page.wait_drawn()
@@ -568,9 +813,16 @@ def test_the_panel_itself_drives_the_style_and_the_picture(page):
 
 def test_a_mode_the_browser_cannot_draw_is_refused_and_the_view_kept(page):
     before, _ = page.picture()
-    page.set_style(aa="msaa:4")
+    page.set_style(**PAPER, aa="msaa:4")
     page.page.wait_for_function("window.stipple.viewer.message.includes('msaa')", timeout=30_000)
     assert "ssaa" in page.message  # what to use instead
+    page.js("() => window.stipple.viewer.applyPreset('stipple')")
+    page.set_style(aa="tangent:8")  # round dots are discs: Python refuses it too
+    page.page.wait_for_function("window.stipple.viewer.message.includes('round dots')",
+                                timeout=30_000)
+    assert "analytic" in page.message
+    with pytest.raises(stipple.UsageError, match="cannot anti-alias round dots"):
+        stipple.render(bunny(), size=SIZE, aa="tangent:8")
     page.set_style(aa="ssaa:2")
     page.wait_drawn()
     page.page.wait_for_function("window.stipple.viewer.message === ''", timeout=30_000)
