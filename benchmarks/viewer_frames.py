@@ -4,7 +4,10 @@ The built-in bunny at 1280x720 (``--size``), served by ``stipple view``, drawn b
 each mode; modes are interleaved (a few frames of each, round after round) so that a machine
 getting slower or faster affects all alike. A frame is every pass of the page up to a one-pixel
 read that waits for the GPU (the wall clock); beside it, the page's GPU timer query
-(EXT_disjoint_timer_query_webgl2) where the browser offers one. Prints JSON (medians, spreads,
+(EXT_disjoint_timer_query_webgl2) where the browser offers one. The modes are those of
+``stipple bench``: round dots of the ``stipple`` preset (the default look) and their variants,
+the paper's texel dots (preset ``paper``), the other presets as they ship; for the round-dot
+modes each pass is also timed on its own (where the time goes). Prints JSON (medians, spreads,
 frames per second, ratios to plain shading); ``-o`` also writes it to a file; ``--readme`` puts
 the table generated from a JSON file into README.md, between its viewer-bench markers.
 """
@@ -22,19 +25,30 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 
-# mode -> Style fields set on top of the default style
+# mode -> the preset (``style``, default ``stipple``) and the Style fields set on top of it
 MODES = {
     "plain": {"tone": "plain"},
-    "stipple": {},
-    "silhouettes": {"silhouettes": True},
-    "analytic": {"aa": "analytic"},
-    "tangent:8": {"aa": "tangent:8"},
-    "ssaa:2": {"aa": "ssaa:2"},
-    # every per-pixel feature at once that keeps one G-buffer the output's size
-    "everything": {"silhouettes": True, "aa": "tangent:8", "noise_filter": "linear",
-                   "lighting": "gamma", "gamma": 2.0},
+    "round": {},
+    "round-white": {"noise": "white"},
+    "round-silhouettes": {"silhouettes": True},
+    "round-analytic": {"aa": "analytic"},
+    "round-ssaa:2": {"aa": "ssaa:2"},
+    "texel": {"style": "paper"},
+    "texel-tangent:8": {"style": "paper", "aa": "tangent:8"},
+    "charcoal-preset": {"style": "charcoal"},
+    "pen-ink-preset": {"style": "pen-ink"},
+    "three-tone-preset": {"style": "three-tone"},
+    # everything on that keeps one G-buffer the output's size: round dots with analytic edges,
+    # silhouettes, gamma lighting
+    "everything": {"silhouettes": True, "aa": "analytic", "lighting": "gamma", "gamma": 2.0},
 }
+PASS_MODES = ("round", "round-silhouettes", "everything")  # timed pass by pass too
 TARGET_FPS = 15
+
+
+def preset_and_fields(mode: str) -> tuple[str, dict]:
+    fields = dict(MODES[mode])
+    return fields.pop("style", "stipple"), fields
 
 
 def summarize(ms: list[float]) -> dict:
@@ -53,8 +67,9 @@ def python_renderers(size: tuple[int, int]) -> dict:
 
     mesh = bunny()
     renderers = {}
-    for mode, fields in MODES.items():
-        style, camera = resolve(None, None, size=size, **fields)
+    for mode in MODES:
+        preset, fields = preset_and_fields(mode)
+        style, camera = resolve(preset, None, size=size, **fields)
         renderers[mode] = SurfaceRenderer(mesh, style, camera)
     return renderers
 
@@ -77,6 +92,7 @@ def run(size: tuple[int, int], rounds: int, frames: int) -> dict:
     wall = {mode: [] for mode in MODES}
     gpu = {mode: [] for mode in MODES}
     python = {mode: [] for mode in MODES}
+    passes = {mode: {} for mode in PASS_MODES}
     baseline = python_renderers(size)
     for renderer in baseline.values():
         time_python(renderer, 1)  # warm-up
@@ -101,6 +117,9 @@ def run(size: tuple[int, int], rounds: int, frames: int) -> dict:
                 if times["gpu"] is not None:
                     gpu[mode].append(times["gpu"])
                 python[mode] += time_python(baseline[mode], frames)
+                if mode in PASS_MODES:
+                    for name, ms in page.js("n => window.stipple.passTimes(n)", frames).items():
+                        passes[mode].setdefault(name, []).extend(ms)
         errors = page.errors
     report_modes = {}
     plain = statistics.median(wall["plain"])
@@ -113,6 +132,9 @@ def run(size: tuple[int, int], rounds: int, frames: int) -> dict:
         entry["ratio_to_python"] = round(statistics.median(wall[mode])
                                          / statistics.median(python[mode]), 3)
         entry["style"] = MODES[mode]
+        if mode in passes:  # each pass waited for on its own: their sum exceeds the frame's
+            entry["passes_median_ms"] = {name: round(statistics.median(ms), 2)
+                                         for name, ms in passes[mode].items()}
         report_modes[mode] = entry
     everything = report_modes["everything"]["fps"]
     return {
@@ -121,6 +143,7 @@ def run(size: tuple[int, int], rounds: int, frames: int) -> dict:
         "rounds": rounds, "frames_per_round": frames,
         "browser": f"Chromium {browser}".strip(), "renderer": renderer, "timer": timer,
         "cpus": os.cpu_count(), "machine": platform.machine(),
+        "load_average": [round(v, 2) for v in os.getloadavg()],
         "modes": report_modes,
         "target": {"everything_fps_at_least": TARGET_FPS, "met": everything >= TARGET_FPS},
         "console_errors": errors,
@@ -128,8 +151,9 @@ def run(size: tuple[int, int], rounds: int, frames: int) -> dict:
 
 
 def apply(page, mode: str) -> None:
-    page.js("() => window.stipple.viewer.applyPreset('stipple')")
-    page.set_style(**MODES[mode])
+    preset, fields = preset_and_fields(mode)
+    page.js("name => window.stipple.viewer.applyPreset(name)", preset)
+    page.set_style(**fields)
 
 
 # -- the README's table, generated from a result file ----------------------------------------
@@ -144,26 +168,39 @@ def table(report: dict) -> str:
         f"headless, WebGL2 on {report['renderer']}, {report['cpus']} cores; "
         f"{report['rounds']} interleaved rounds of {report['frames_per_round']} frames per mode, "
         "each frame waited for. Beside the viewer, the Python renderer draws the same mesh, "
-        "style and size in the same rounds (EGL on the same llvmpipe).",
+        "style and size in the same rounds (EGL on the same llvmpipe)."
+        + (f" Load average when it started: {', '.join(f'{v:g}' for v in report['load_average'])}"
+           " (the machine is shared: the figures are noisy)." if "load_average" in report else ""),
         "",
-        "| mode | median ms (IQR) | frames per second | ratio to plain | GPU timer ms "
+        "| mode | style | median ms (IQR) | frames per second | ratio to plain | GPU timer ms "
         "| `stipple.render` ms, same rounds |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for mode, entry in report["modes"].items():
         gpu = entry.get("gpu_timer_median_ms")
-        lines.append(f"| `{mode}` | {entry['median_ms']:.1f} ({entry['iqr_ms']:.1f}) | "
+        fields = dict(entry["style"])
+        what = ", ".join([f"`{fields.pop('style', 'stipple')}`"]
+                         + [f"{k}={v}" for k, v in fields.items()])
+        lines.append(f"| `{mode}` | {what} | {entry['median_ms']:.1f} ({entry['iqr_ms']:.1f}) | "
                      f"{entry['fps']:.1f} | {entry['ratio_to_plain']:.2f} | "
                      f"{'–' if gpu is None else f'{gpu:.1f}'} | "
                      f"{entry['python_median_ms']:.1f} |")
+    passes = [(mode, entry["passes_median_ms"]) for mode, entry in report["modes"].items()
+              if "passes_median_ms" in entry]
+    if passes:
+        lines += ["", "Where the time goes, each pass waited for on its own (median ms): "
+                  + "; ".join(f"`{mode}`: " + ", ".join(f"{name} {ms:.1f}"
+                                                        for name, ms in timed.items())
+                              for mode, timed in passes) + "."]
     met = "met" if report["target"]["met"] else "not met"
     everything = report["modes"]["everything"]
     lines += ["", f"Target: at least {report['target']['everything_fps_at_least']} frames per "
               f"second with everything on ({met} in this run: {everything['fps']:.1f}). "
               f"With everything on the page takes {everything['ratio_to_python']:.2f}× the "
               "time of the Python renderer for the same frame in the same rounds "
-              f"({everything['median_ms']:.1f} against {everything['python_median_ms']:.1f} ms): "
-              "the frame is bound by the software rasteriser, not by the browser."]
+              f"({everything['median_ms']:.1f} against {everything['python_median_ms']:.1f} ms)"
+              + (": the frame is bound by the software rasteriser, not by the browser."
+                 if everything["ratio_to_python"] < 1.5 else ".")]
     return "\n".join(lines)
 
 

@@ -768,6 +768,13 @@ def test_the_built_page_works_static_on_the_built_in_bunny(browser, static_url):
     assert page.js("() => window.stipple.viewer.scene.data.name") == "built-in bunny"
     grey, coverage = page.picture()
     assert 0.2 < ink_fraction(grey, coverage) < 0.7
+    # the point set and calibrations shipped beside the page draw stipple.render's dots, for
+    # round dots of the default size and of one between two measured sizes
+    mesh = bunny()
+    for overrides in ({}, {"dot_size": 5.0, "noise": "white"}):
+        viewer, python = viewer_and_python(
+            page, lambda preset, **kw: stipple.render(mesh, preset, **kw), "stipple", overrides, {})
+        assert_same_dots(f"static-{len(overrides)}", viewer, python)
     page.set_style(seed=5)
     page.page.wait_for_function("window.stipple.viewer.message.includes('stipple view')",
                                 timeout=30_000)

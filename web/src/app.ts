@@ -453,6 +453,37 @@ export class Viewer {
     for (const listener of this.listeners) listener();
   }
 
+  // Each pass of ``frames`` frames of the view timed on its own, each waited for by a
+  // one-pixel read of the target it drew last (llvmpipe draws a target when it is read, and
+  // first whatever that target's drawing reads; finish() alone does not wait for it): pass
+  // name -> wall-clock milliseconds, frame by frame, in the order the frame runs them
+  // (render.py Renderer.passes; the benchmark reports them).
+  async passTimes(frames: number): Promise<Record<string, number[]>> {
+    const { pipeline, inputs } = await this.prepare(this.size);
+    const gl = this.gl;
+    const bytes = new Uint8Array(4), words = new Uint32Array(4);
+    const wait = () => {
+      const target = this.renderer.getRenderTarget();
+      if (target && target.texture.format === THREE.RGBAIntegerFormat) {
+        gl.readPixels(0, 0, 1, 1, gl.RGBA_INTEGER, gl.UNSIGNED_INT, words);
+      } else {
+        gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, bytes);
+      }
+    };
+    const times: Record<string, number[]> = {};
+    for (let frame = 0; frame < frames; frame++) {
+      wait();
+      for (const [name, run] of pipeline.passes(this.renderer, inputs)) {
+        const start = performance.now();
+        run();
+        wait();
+        (times[name] ??= []).push(performance.now() - start);
+      }
+    }
+    this.dirty = true;
+    return times;
+  }
+
   get framesDrawn(): number {
     return this.drawn;
   }

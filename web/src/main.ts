@@ -117,6 +117,7 @@ async function main(): Promise<void> {
       }
       return { wall, gpu: viewer.timer.count ? viewer.timer.median() : null };
     },
+    passTimes: (frames: number) => viewer.passTimes(frames),
     supersampling: () => Pipeline.supersampling(viewer.style),
     // the tone calibration the page uploads for round dots of ``dotPixels`` (G-buffer pixels)
     async densityTable(kind: string, seed: number, dotPixels: number) {
