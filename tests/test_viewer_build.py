@@ -63,3 +63,30 @@ def test_scene_buffers_keep_arrays_aligned_for_typed_views():
     mesh = stipple.load_mesh(([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]]))
     header, decoded = decode(encode_mesh(mesh, "triangle"))
     assert header["kind"] == "mesh" and decoded["indices"].tolist() == [[0, 1, 2]]
+
+
+def test_the_build_ships_python_s_dot_data_under_the_names_the_server_uses(tmp_path, monkeypatch):
+    """The static page's point sets and calibrations (one per measured dot size) are Python's,
+    named as stipple view serves them; a file an earlier build left is removed."""
+    from stipple.calibration import SIZES, measured_table
+    from stipple.pointset import point_texels
+    from stipple.viewer import build, server
+
+    monkeypatch.setattr(build, "SHIPPED_NOISE", (("blue", 8, 0),))
+    monkeypatch.setattr(build, "SHIPPED_POINT_SETS", (("white", 0),))
+    data = tmp_path / "public" / "data"
+    data.mkdir(parents=True)
+    (data / "noise-8-0.stpl").write_bytes(b"an older build's name")
+    written = {path.name for path in build.build(tmp_path)}
+    on_disk = {path.name for path in data.iterdir()}
+    assert on_disk == written - {"shaders.json", "schema.json"}
+    assert "noise-8-0.stpl" not in on_disk
+    _, arrays = decode((data / "points-white-0.stpl").read_bytes())
+    assert np.array_equal(arrays["texels"], point_texels("white", 0))
+    for size in SIZES:
+        name = f"dot-table-white-0-d{size:g}.stpl"
+        assert server._DOT_TABLE_PATH.match(f"/api/{name}")
+        _, arrays = decode((data / name).read_bytes())
+        assert np.array_equal(arrays["table"], measured_table("white", 0, size))
+    assert server._NOISE_PATH.match("/api/noise-blue-8-0.stpl") and "noise-blue-8-0.stpl" in on_disk
+    assert server._POINTS_PATH.match("/api/points-white-0.stpl")
