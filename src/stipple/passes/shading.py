@@ -10,8 +10,16 @@ import numpy as np
 
 from ..gpu import units
 from ..gpu.programs import column_major, set_uniforms
+from .. import pointset
 from ..noise import noise_sampler, noise_textures
 from ..style import Style, aa_mode
+
+
+# Round dots: the finest spacing of points the search draws, in pixels of the page (denser tones
+# take a thicker slab instead: a pixel holds one record); and the spacing of the densest tone
+# stippled, in dot diameters (calibration.LAMBDAS reaches 6 dots per disc area).
+FINEST_CELL_PIXELS = 1.8
+DENSEST_SPACING = 0.4
 
 
 def round_dots(style: Style) -> bool:
@@ -26,6 +34,10 @@ def style_defines(style: Style) -> dict[str, object]:
     return {
         "DOTS_ROUND": dots,
         "DOTS_UNTHINNED": dots and style.noise == "white",
+        # the point set's shape (stipple/pointset.py) and the finest spacing searched
+        "DOT_CELLS": pointset.CELLS if dots else None,
+        "DOT_LEVELS": pointset.LEVELS if dots else None,
+        "DOT_FINEST_PIXELS": FINEST_CELL_PIXELS if dots else None,
         # texel dots that keep their size on the page (lib/noise.glsl)
         "NOISE_SCREEN": (style.dots == "texel" and style.dot_scaling == "screen"
                          and style.noise_scale is None and style.tone != "plain"),
@@ -99,12 +111,10 @@ def pixel_world(projection: np.ndarray, height: int) -> tuple[float, float]:
 
 class DotScale(NamedTuple):
     """What the round-dot search needs of a renderer beside the view: the dots' diameter in
-    G-buffer pixels, the object units of the point set's finest cells, and of one G-buffer
-    pixel at the default framing (the scale the slab is anchored at)."""
+    G-buffer pixels and the object units of the point set's finest cells."""
 
     pixels: float
     cell: float
-    reference: float
 
 
 def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], scale: DotScale,
@@ -118,6 +128,8 @@ def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], scale: Do
     density.use(units.DOT_DENSITY)
     set_uniforms(prog, {"t_dot_density": units.DOT_DENSITY})
     model_view = framing.model_view
+    lattice_to_object = np.eye(4)
+    lattice_to_object[:3, :3] = lattice_rotation().T
     inverse = np.linalg.inv(model_view)
     if framing.projection[3, 2] != 0:
         eye = (*inverse[:3, 3], 1.0)
@@ -126,7 +138,8 @@ def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], scale: Do
         eye = (*(forward / np.linalg.norm(forward)), 0.0)
     set_uniforms(prog, {
         "t_points": units.POINTS, "t_dot_density": units.DOT_DENSITY,
-        "u_object_to_clip": column_major(framing.projection @ model_view),
+        # clip space of points given along the point set's axes: P MV R^T
+        "u_lattice_to_clip": column_major(framing.projection @ model_view @ lattice_to_object),
         "u_screen_size": (float(size[0]), float(size[1])),
         "u_eye": tuple(float(v) for v in eye),
         "u_pixel_world": pixel_world(framing.projection, size[1]),
@@ -134,5 +147,4 @@ def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], scale: Do
         "u_dot_diameter": float(scale.pixels),
         "u_dot_capacity": float(capacity),
         "u_cell": float(scale.cell),
-        "u_reference_world": float(scale.reference),
     })
