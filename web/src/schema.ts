@@ -30,11 +30,13 @@ interface Schema {
   camera: FieldInfo[];
   volume: FieldInfo[];
   presets: Record<string, { description: string; style: Record<string, Value> }>;
-  defines: { keys: string[]; table: Record<string, Record<string, string | number | boolean>> };
+  // a define's value: true, or the text Python's define_lines writes for it
+  defines: { keys: string[]; table: Record<string, Record<string, string | true>> };
   constants: {
     MAX_RANGES: number; BRICK_SIZE: number;
     DOT_BORDER: number; DOT_EMPTY: number; THIN_ROUNDS: number; TILE_ROOM: number;
-    LATTICE_ROTATION: number[]; ZOOM_IN_ROOM: number; DOT_PIXELS_RANGE: [number, number];
+    LATTICE_ROTATION: number[]; DOT_CELLS: number; FINEST_CELL_PIXELS: number;
+    DENSEST_SPACING: number; ZOOM_IN_ROOM: number; DOT_PIXELS_RANGE: [number, number];
     CALIBRATION_SIZES: number[];
   };
 }
@@ -50,8 +52,9 @@ export function styleField(name: string): FieldInfo | undefined {
   return schema.style.find((f) => f.name === name);
 }
 
-// Compile-time switches of a style, as passes/shading.py style_defines gives them.
-export function styleDefines(style: Style): Record<string, string | number | boolean> {
+// Compile-time switches of a style, as passes/shading.py style_defines gives them (the set
+// ones: true, or the value's text, e.g. the point set's DOT_CELLS).
+export function styleDefines(style: Style): Record<string, string | true> {
   const key = schema.defines.keys.map((k) => String(style[k])).join("|");
   const defines = schema.defines.table[key];
   if (!defines) throw new Error(`no shader variant for ${key}`);

@@ -78,7 +78,11 @@ def _finite_values(description: dict[str, Any]) -> list[Any] | None:
 
 
 def _switches(style: Style) -> dict[str, Any]:
-    return {k: v for k, v in style_defines(style).items() if v is not False and v is not None}
+    """The defines of ``style`` that are set: True, or a value as the text ``define_lines``
+    writes for it (``1.8``, ``64``), so the page's ``#define`` lines are Python's byte for byte
+    (a float the page would print as an integer stays a float in GLSL)."""
+    return {k: v if v is True else str(v) for k, v in style_defines(style).items()
+            if v is not False and v is not None}
 
 
 def define_table() -> dict[str, Any]:
@@ -105,7 +109,8 @@ def viewer_schema() -> dict[str, Any]:
     Python's."""
     from ..calibration import SIZES
     from ..passes.dots import BORDER, EMPTY, THIN_ROUNDS, TILE_ROOM
-    from ..passes.shading import lattice_rotation
+    from ..passes.shading import DENSEST_SPACING, FINEST_CELL_PIXELS, lattice_rotation
+    from ..pointset import CELLS
     from ..passes.volume_pass import MAX_RANGES
     from ..render import ZOOM_IN_ROOM
     from ..style import DOT_PIXELS_RANGE
@@ -128,9 +133,12 @@ def viewer_schema() -> dict[str, Any]:
             # rounds, the share of a tile's room proposals may fill
             "DOT_BORDER": BORDER, "DOT_EMPTY": EMPTY, "THIN_ROUNDS": THIN_ROUNDS,
             "TILE_ROOM": TILE_ROOM,
-            # passes/shading.py lattice_rotation, row-major; render.py dot_cell's headroom
+            # passes/shading.py lattice_rotation, row-major; what render.py dot_cell picks the
+            # finest cells from: the point set's cells per period, the finest spacing searched
+            # (in pixels, and in dot diameters for large dots), the headroom for closer views
             "LATTICE_ROTATION": [float(v) for v in lattice_rotation().ravel()],
-            "ZOOM_IN_ROOM": ZOOM_IN_ROOM,
+            "DOT_CELLS": CELLS, "FINEST_CELL_PIXELS": FINEST_CELL_PIXELS,
+            "DENSEST_SPACING": DENSEST_SPACING, "ZOOM_IN_ROOM": ZOOM_IN_ROOM,
             "DOT_PIXELS_RANGE": list(DOT_PIXELS_RANGE),
             # calibration.py: the dot sizes the tone is measured at
             "CALIBRATION_SIZES": [float(v) for v in SIZES],
