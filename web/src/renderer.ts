@@ -79,13 +79,18 @@ export function screenTexels(style: Style): boolean {
 }
 
 // render.py dot_cell: the object units of the point set's finest cells for the default
-// framing, the power of two (over 32) at or below the pixel at the nearest depth the object
-// reaches there, over ZOOM_IN_ROOM
-export function dotCell(reference: Framing, radius: number, height: number): number {
+// framing and dots ``dotPixels`` wide (output pixels times the supersampling): the power of two
+// (over the set's cells per period) at or below the finest spacing the search draws
+// (FINEST_CELL_PIXELS, or DENSEST_SPACING of a diameter for large dots) at the nearest depth the
+// object reaches there, over ZOOM_IN_ROOM
+export function dotCell(reference: Framing, radius: number, height: number, dotPixels: number)
+    : number {
+  const { DOT_CELLS, FINEST_CELL_PIXELS, DENSEST_SPACING, ZOOM_IN_ROOM } = schema.constants;
   const [base, perDepth] = pixelWorld(reference.projection, height);
   const nearest = Math.max(-reference.modelView[11] - radius, reference.near);
-  const world = (base + perDepth * nearest) / schema.constants.ZOOM_IN_ROOM;
-  return 2 ** Math.floor(Math.log2(world * 32)) / 32;
+  const spacing = Math.max(FINEST_CELL_PIXELS, DENSEST_SPACING * dotPixels);
+  const world = (base + perDepth * nearest) * spacing / ZOOM_IN_ROOM;
+  return 2 ** Math.floor(Math.log2(world * DOT_CELLS)) / DOT_CELLS;
 }
 
 // "ssaa:3" -> ["ssaa", 3]; modes without a count give 1 (style.py aa_mode)
@@ -209,8 +214,8 @@ export class Pipeline {
         // same object in every picture (render.py Renderer.__init__)
         const scale = {
           pixels: dots.dotPixels,
-          cell: dotCell(inputs.reference, inputs.radius, this.renderSize[1]),
-          reference: 1 / (framing.pixelsPerUnit * this.scale),
+          cell: dotCell(inputs.reference, inputs.radius, this.renderSize[1],
+                        dotPixelsFor(this.style, this.dpi) * this.scale),
         };
         setUniforms(material, dotUniforms(framing, this.renderSize, scale, tileCapacity(dots.tile),
                                           dotTextures));

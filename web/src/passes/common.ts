@@ -116,9 +116,9 @@ export function screenTexelUniforms(framing: Framing, size: [number, number], te
   };
 }
 
-// passes/shading.py DotScale: the dots' diameter in G-buffer pixels, the object units of the
-// point set's finest cells, and of one G-buffer pixel at the default framing
-export interface DotScale { pixels: number; cell: number; reference: number }
+// passes/shading.py DotScale: the dots' diameter in G-buffer pixels and the object units of the
+// point set's finest cells
+export interface DotScale { pixels: number; cell: number }
 
 // passes/shading.py bind_dots: what the round-dot search (lib/dots.glsl) reads for one view on
 // a ``size`` target; ``capacity``: the dots per pixel the dot passes hold
@@ -133,16 +133,21 @@ export function dotUniforms(framing: Framing, size: [number, number], scale: Dot
     const length = Math.hypot(forward[0], forward[1], forward[2]);
     eye = new THREE.Vector4(forward[0] / length, forward[1] / length, forward[2] / length, 0);
   }
+  // points given along the point set's axes: R^T takes them to object space
+  const r = schema.constants.LATTICE_ROTATION;
+  const latticeToObject: Mat4 = [r[0], r[3], r[6], 0, r[1], r[4], r[7], 0,
+                                 r[2], r[5], r[8], 0, 0, 0, 0, 1];
   return {
     t_points: textures.points, t_dot_density: textures.density,
-    u_object_to_clip: mat4(multiply(framing.projection, framing.modelView)),
+    // clip space of points given along the point set's axes: P MV R^T
+    u_lattice_to_clip: mat4(multiply(multiply(framing.projection, framing.modelView),
+                                     latticeToObject)),
     u_screen_size: new THREE.Vector2(size[0], size[1]),
     u_eye: eye,
     u_pixel_world: new THREE.Vector2(...pixelWorld(framing.projection, size[1])),
-    u_lattice: mat3(schema.constants.LATTICE_ROTATION),
+    u_lattice: mat3(r),
     u_dot_diameter: scale.pixels,
     u_dot_capacity: capacity,
     u_cell: scale.cell,
-    u_reference_world: scale.reference,
   };
 }
