@@ -428,7 +428,7 @@ export class Viewer {
     }
     const round = pipeline.roundDots;
     const inputs: FrameInputs = {
-      framing, radius, zoom: camera.zoom,
+      framing, centre, radius, zoom: camera.zoom,
       reference: frame({ ...camera, zoom: 1 }, centre, radius),
       noise: round ? null : await this.ensureNoise(),
       dots: round ? await this.dotTextures(Pipeline.roundDotPixels(this.style, this.dpi, camera.zoom))

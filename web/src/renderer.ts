@@ -25,6 +25,7 @@ export interface FrameInputs {
   framing: Framing;
   // the default framing (zoom 1, no pan) of the same camera: round dots' cell scale
   reference: Framing;
+  centre: number[];           // of the bounding sphere, object space
   radius: number;             // of the bounding sphere
   zoom: number;
   noise: NoiseTextures | null; // texel dots
@@ -82,12 +83,14 @@ export function screenTexels(style: Style): boolean {
 // framing and dots ``dotPixels`` wide (output pixels times the supersampling): the power of two
 // (over the set's cells per period) at or below the finest spacing the search draws
 // (FINEST_CELL_PIXELS, or DENSEST_SPACING of a diameter for large dots) at the nearest depth the
-// object reaches there, over ZOOM_IN_ROOM
-export function dotCell(reference: Framing, radius: number, height: number, dotPixels: number)
-    : number {
+// bounding sphere reaches there (from its centre's depth, whichever way the view turns), over
+// ZOOM_IN_ROOM
+export function dotCell(reference: Framing, centre: number[], radius: number, height: number,
+                        dotPixels: number): number {
   const { DOT_CELLS, FINEST_CELL_PIXELS, DENSEST_SPACING, ZOOM_IN_ROOM } = schema.constants;
   const [base, perDepth] = pixelWorld(reference.projection, height);
-  const nearest = Math.max(-reference.modelView[11] - radius, reference.near);
+  const depth = -transformPoint(reference.modelView, centre)[2];
+  const nearest = Math.max(depth - radius, reference.near);
   const spacing = Math.max(FINEST_CELL_PIXELS, DENSEST_SPACING * dotPixels);
   const world = (base + perDepth * nearest) * spacing / ZOOM_IN_ROOM;
   return 2 ** Math.floor(Math.log2(world * DOT_CELLS)) / DOT_CELLS;
@@ -214,7 +217,7 @@ export class Pipeline {
         // same object in every picture (render.py Renderer.__init__)
         const scale = {
           pixels: dots.dotPixels,
-          cell: dotCell(inputs.reference, inputs.radius, this.renderSize[1],
+          cell: dotCell(inputs.reference, inputs.centre, inputs.radius, this.renderSize[1],
                         dotPixelsFor(this.style, this.dpi) * this.scale),
         };
         setUniforms(material, dotUniforms(framing, this.renderSize, scale, tileCapacity(dots.tile),
