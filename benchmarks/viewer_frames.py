@@ -93,6 +93,7 @@ def run(size: tuple[int, int], rounds: int, frames: int) -> dict:
     gpu = {mode: [] for mode in MODES}
     python = {mode: [] for mode in MODES}
     passes = {mode: {} for mode in PASS_MODES}
+    load_at_start = os.getloadavg()  # before the run's own browser and renderers load it
     baseline = python_renderers(size)
     for renderer in baseline.values():
         time_python(renderer, 1)  # warm-up
@@ -143,7 +144,8 @@ def run(size: tuple[int, int], rounds: int, frames: int) -> dict:
         "rounds": rounds, "frames_per_round": frames,
         "browser": f"Chromium {browser}".strip(), "renderer": renderer, "timer": timer,
         "cpus": os.cpu_count(), "machine": platform.machine(),
-        "load_average": [round(v, 2) for v in os.getloadavg()],
+        "load_average": [round(v, 2) for v in load_at_start],
+        "load_average_at_end": [round(v, 2) for v in os.getloadavg()],
         "modes": report_modes,
         "target": {"everything_fps_at_least": TARGET_FPS, "met": everything >= TARGET_FPS},
         "console_errors": errors,
@@ -170,7 +172,10 @@ def table(report: dict) -> str:
         "each frame waited for. Beside the viewer, the Python renderer draws the same mesh, "
         "style and size in the same rounds (EGL on the same llvmpipe)."
         + (f" Load average when it started: {', '.join(f'{v:g}' for v in report['load_average'])}"
-           " (the machine is shared: the figures are noisy)." if "load_average" in report else ""),
+           + (f"; when it ended: {', '.join(f'{v:g}' for v in report['load_average_at_end'])}"
+              if "load_average_at_end" in report else "")
+           + " (the machine is shared: the figures are noisy)."
+           if "load_average" in report else ""),
         "",
         "| mode | style | median ms (IQR) | frames per second | ratio to plain | GPU timer ms "
         "| `stipple.render` ms, same rounds |",
