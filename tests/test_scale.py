@@ -106,9 +106,15 @@ def test_vertices_no_triangle_uses_are_left_out_and_do_not_frame_the_view():
 # -- drawing order -------------------------------------------------------------------------
 
 def _samples_passed(renderer) -> int:
+    """Fragments the scene pass shades (the passes after it, round dots' among them, drawn
+    but not counted)."""
     query = renderer.ctx.query(samples=True)
-    with query:
-        renderer.draw()
+    for name, run, _megapixels in renderer.passes():
+        if name == "scene":
+            with query:
+                run()
+        else:
+            run()
     renderer.finish()
     return query.samples
 

@@ -386,8 +386,12 @@ class Renderer(abc.ABC):
 
     def _scene(self) -> None:
         scene = self.scene_pass()
-        program = getattr(scene, "program", None)
-        if program is not None:
+        # the programs that stipple a pixel: the scene pass's one, or for a volume drawn by
+        # bricks also the pass that finishes its rays
+        programs = getattr(scene, "stippling_programs", None)
+        if programs is None:
+            programs = [scene.program] if getattr(scene, "program", None) is not None else []
+        for program in programs:
             # tangent-plane anti-aliasing builds its disc in object space (lib/stipple.glsl)
             view_to_object = self.framing.model_view[:3, :3].T
             set_uniforms(program, {"u_view_to_object": column_major(view_to_object)})

@@ -241,6 +241,12 @@ class VolumePass:
             **lighting_uniforms(self.style, light),
         }
 
+    @property
+    def stippling_programs(self) -> list:
+        """The programs that stipple a pixel, for the renderer's view and dot uniforms: the
+        whole volume's, or the resolve that finishes a bricked volume's rays."""
+        return [self.program] if self.whole is not None else [self.resolve_program]
+
     def render(self, target: GBuffer, framing: Framing, noise_scale: float,
                light=None) -> None:
         """``light``: a camera-space light direction in place of the style's."""
