@@ -174,7 +174,9 @@ def table(report: dict) -> str:
         + (f" Load average when it started: {', '.join(f'{v:g}' for v in report['load_average'])}"
            + (f"; when it ended: {', '.join(f'{v:g}' for v in report['load_average_at_end'])}"
               if "load_average_at_end" in report else "")
-           + " (the machine is shared: the figures are noisy)."
+           + (" (a machine busy with other work: the figures are noisy)."
+              if max(report["load_average"][0], report.get("load_average_at_end", [0])[0])
+              > report["cpus"] + 1 else ".")
            if "load_average" in report else ""),
         "",
         "| mode | style | median ms (IQR) | frames per second | ratio to plain | GPU timer ms "
