@@ -15,7 +15,6 @@ point sets; those of the default set ship prebuilt.
 
 from __future__ import annotations
 
-import os
 import sys
 from functools import lru_cache
 from importlib import resources
@@ -23,7 +22,7 @@ from importlib import resources
 import numpy as np
 
 from .pointset import VERSION as POINTSET_VERSION
-from .pointset import cache_folder
+from .pointset import cache_folder, write_cache
 
 COVER_STEPS = 65            # ink 0..1
 # |n . v| of the table's rows, 0 to 1; the first is measured at 0.12 (edge-on draws nothing)
@@ -145,14 +144,7 @@ def measured_table(kind: str, seed: int, dot_pixels: float) -> np.ndarray:
         print(f"stipple: calibrating the tone of {kind} point set {seed} for "
               f"{dot_pixels:g}-pixel dots (once)", file=sys.stderr)
     table = invert(measure_ink(kind, seed, dot_pixels))
-    try:
-        cached.parent.mkdir(parents=True, exist_ok=True)
-        temporary = cached.with_name(f".{name}.{os.getpid()}.part")
-        with open(temporary, "wb") as handle:
-            np.save(handle, table)
-        os.replace(temporary, cached)
-    except OSError:
-        pass
+    write_cache(cached, lambda handle: np.save(handle, table))
     return table
 
 

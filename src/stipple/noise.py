@@ -12,7 +12,6 @@ Blue textures take seconds to make at the larger sizes, so they are cached on di
 
 from __future__ import annotations
 
-import os
 from functools import lru_cache
 
 import numpy as np
@@ -59,7 +58,7 @@ def noise_levels(res: int, seed: int, kind: str = "white") -> np.ndarray:
     if kind == "white":
         rng = np.random.default_rng([seed, res])
         return rng.integers(0, LEVELS, size=(res, res, res), dtype=np.uint8)
-    from .pointset import cache_folder
+    from .pointset import cache_folder, write_cache
 
     path = cache_folder() / f"noise-blue-v{BLUE_VERSION}-{res}-{seed}.npy"
     try:
@@ -69,14 +68,7 @@ def noise_levels(res: int, seed: int, kind: str = "white") -> np.ndarray:
     except (OSError, ValueError):
         pass
     levels = _blue_levels(res, np.random.default_rng([seed, res, BLUE_VERSION]))
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        temporary = path.with_name(f".{path.name}.{os.getpid()}.part")
-        with open(temporary, "wb") as handle:
-            np.save(handle, levels)
-        os.replace(temporary, path)
-    except OSError:
-        pass
+    write_cache(path, lambda handle: np.save(handle, levels))
     return levels
 
 

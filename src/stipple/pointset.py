@@ -35,6 +35,7 @@ import sys
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
+from typing import Any, Callable
 
 import numpy as np
 
@@ -206,6 +207,21 @@ def cache_folder() -> Path:
     return Path(base) / "stipple"
 
 
+def write_cache(path: Path, write: Callable[[Any], None]) -> bool:
+    """Write a cache file atomically: ``write(handle)`` fills a temporary file beside ``path``,
+    renamed over it once complete, so a process reading the cache never sees half a file.
+    False where the cache folder cannot be written (a read-only home: made again next time)."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        temporary = path.with_name(f".{path.name}.{os.getpid()}.part")
+        with open(temporary, "wb") as handle:
+            write(handle)
+        os.replace(temporary, path)
+        return True
+    except OSError:
+        return False
+
+
 def _file_name(kind: str, seed: int) -> str:
     return f"pointset-v{VERSION}-{kind}-{seed}.npz"
 
@@ -250,15 +266,8 @@ def point_set(kind: str, seed: int) -> tuple[np.ndarray, np.ndarray]:
         print(f"stipple: making blue point set {seed} (about a minute, once; then cached in "
               f"{cache_folder()})", file=sys.stderr)
     points, ranks = generate(kind, seed)
-    try:
-        cached.parent.mkdir(parents=True, exist_ok=True)
-        temporary = cached.with_name(f".{name}.{os.getpid()}.part")
-        with open(temporary, "wb") as handle:
-            save(handle, points, ranks)
-        os.replace(temporary, cached)
+    if write_cache(cached, lambda handle: save(handle, points, ranks)):
         return load(cached)
-    except OSError:
-        pass  # a read-only home: generate again next time
     offsets = np.floor((points - cell_of(len(points))) * POSITION_STEPS)
     offsets = np.clip(offsets, 0, POSITION_STEPS - 1)
     return cell_of(len(points)) + (offsets + 0.5) / POSITION_STEPS, ranks
