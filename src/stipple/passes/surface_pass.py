@@ -18,7 +18,7 @@ from .shading import bind_noise, lighting_uniforms, style_defines
 
 
 # Triangles handed to the driver between waits for it to finish (see ``render``).
-DRAW_PIECE = 1 << 18
+DRAW_PIECE = 1 << 19
 
 
 class SurfacePass:
