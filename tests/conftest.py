@@ -118,3 +118,21 @@ def tile_period(paper: np.ndarray, mask: np.ndarray, expected: float) -> tuple[i
     period_x = int(lags[np.argmax(row[lags])])
     period_y = int(lags[np.argmax(column[lags])])
     return period_x, period_y, float(row[period_x])
+
+
+def run_cli(capsys, *args):
+    """(exit code, stdout, stderr) of ``stipple ARGS...`` run in this process."""
+    from stipple.cli import main
+
+    code = main([str(a) for a in args])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+@pytest.fixture
+def box_obj(tmp_path):
+    """A box mesh written as OBJ."""
+    import trimesh
+    path = tmp_path / "box.obj"
+    trimesh.creation.box().export(path)
+    return path

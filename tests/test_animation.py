@@ -16,16 +16,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import PAPER, sphere_mesh
+from conftest import PAPER, run_cli, sphere_mesh
 from stipple.camera import Camera
-from stipple.cli import main
 from stipple.halftone import floyd_steinberg
-
-
-def run_cli(capsys, *args):
-    code = main([str(a) for a in args])
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 @pytest.fixture(scope="module")

@@ -13,19 +13,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import sphere_mesh
+from conftest import run_cli, sphere_mesh
 from stipple.cli import main
 
 SIZE = ["--size", "160x120"]
 # shared by every item of the batches below (volume flags reach only the volume)
 COMMON = SIZE + ["--view", "25,10", "--seed", "3"]
 VOLUME_FLAGS = ["--range", "600:"]
-
-
-def run_cli(capsys, *args):
-    code = main([str(a) for a in args])
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 @pytest.fixture(scope="module")

@@ -11,23 +11,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from stipple.cli import main
+from conftest import run_cli
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-@pytest.fixture
-def box_obj(tmp_path):
-    import trimesh
-    path = tmp_path / "box.obj"
-    trimesh.creation.box().export(path)
-    return path
-
-
-def run_cli(capsys, *args):
-    code = main([str(a) for a in args])
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 def test_render_writes_the_picture_with_flags(capsys, tmp_path, box_obj):

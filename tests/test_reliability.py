@@ -23,13 +23,9 @@ from hypothesis import strategies as st
 from stipple.cli import main
 from stipple.errors import InputError, OutputError, StippleError, UsageError
 
+from conftest import run_cli
+
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def run_cli(capsys, *args):
-    code = main([str(a) for a in args])
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 def one_error_line(err: str) -> str:

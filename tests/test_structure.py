@@ -108,14 +108,6 @@ def test_progress_waits_before_it_appears():
     assert "quick" not in out.getvalue()
 
 
-@pytest.fixture
-def box_obj(tmp_path):
-    import trimesh
-    path = tmp_path / "box.obj"
-    trimesh.creation.box().export(path)
-    return path
-
-
 @pytest.mark.parametrize("command", ["render", "volume"])
 def test_quiet_turns_the_progress_display_off(monkeypatch, capsys, tmp_path, box_obj, command):
     import stipple.progress as progress

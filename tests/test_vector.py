@@ -19,11 +19,10 @@ import pytest
 from scipy import ndimage
 
 import stipple
-from stipple.cli import main
 from stipple.io.mesh import bunny
 from stipple.vector import VectorDrawing
 
-from conftest import OUTPUT, blurred_difference
+from conftest import OUTPUT, blurred_difference, run_cli
 
 SIZE = (480, 360)
 SVG = "{http://www.w3.org/2000/svg}"
@@ -324,20 +323,6 @@ def test_a_picture_cannot_be_saved_as_svg(tmp_path):
     with pytest.raises(stipple.UsageError, match="vector=True"):
         image.save(tmp_path / "x.svg")
     assert not list(tmp_path.iterdir())
-
-
-@pytest.fixture
-def box_obj(tmp_path):
-    import trimesh
-    path = tmp_path / "box.obj"
-    trimesh.creation.box().export(path)
-    return path
-
-
-def run_cli(capsys, *args):
-    code = main([str(a) for a in args])
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 def test_render_and_volume_write_svg_and_pdf(capsys, tmp_path, box_obj):

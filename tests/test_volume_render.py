@@ -12,8 +12,7 @@ import pytest
 from PIL import Image
 
 import stipple
-from conftest import PAPER
-from stipple.cli import main
+from conftest import PAPER, run_cli
 from stipple.errors import InputError, UsageError
 from stipple.io.volume import Volume, from_array
 from stipple.volume import (VolumeOptions, VolumeRenderer, VolumeWarning, prepare_field,
@@ -355,11 +354,6 @@ def test_api_takes_a_path_an_array_and_a_volume(tmp_path):
 
 
 # -- the command line ------------------------------------------------------------------------
-
-def run_cli(capsys, *args):
-    code = main([str(a) for a in args])
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 def test_cli_volume_writes_the_picture_the_api_draws(capsys, tmp_path):
