@@ -17,7 +17,7 @@ import argparse
 import json
 import sys
 
-from regions import DOCS, ROOT, region, replace_region
+from regions import DOCS, ROOT, update_regions
 
 BENCH = DOCS / "bench"
 SURFACE_CASES = ("bunny", "dense")
@@ -345,23 +345,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true",
                         help="change nothing; exit 1 where a table is not what the JSON gives")
     args = parser.parse_args(argv)
-    stale = []
-    for name, (path, make) in REGIONS.items():
-        content = make()
-        if content is None:
-            continue
-        if args.check:
-            if (region(path, name) or "").rstrip() != content.rstrip():
-                stale.append(f"{path.name}: {name}")
-        elif not replace_region(path, name, content):
-            print(f"{path}: no <!-- {name} --> markers", file=sys.stderr)
-            return 1
-    if stale:
-        print("stale tables (run python docs/make_bench_tables.py): " + ", ".join(stale),
-              file=sys.stderr)
-        return 1
-    return 0
-
+    return update_regions({name: (path, make()) for name, (path, make) in REGIONS.items()},
+                          args.check, "make_bench_tables.py")
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -12,7 +12,7 @@ import argparse
 import json
 import sys
 
-from regions import DOCS, ROOT, region, replace_region
+from regions import DOCS, ROOT, update_regions
 
 RESULT = DOCS / "fuzz" / "fuzz.json"
 COLUMNS = ("ok", "exit-2", "exit-3")
@@ -71,20 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     report = json.loads(RESULT.read_text())
     regions = {"fuzz:formats": (DOCS / "reliability.md", formats_table(report)),
                "fuzz:summary": (ROOT / "README.md", summary_line(report))}
-    stale = []
-    for name, (path, content) in regions.items():
-        if args.check:
-            if (region(path, name) or "").rstrip() != content.rstrip():
-                stale.append(f"{path.name}: {name}")
-        elif not replace_region(path, name, content):
-            print(f"{path}: no <!-- {name} --> markers", file=sys.stderr)
-            return 1
-    if stale:
-        print("stale tables (run python docs/make_reliability_table.py): " + ", ".join(stale),
-              file=sys.stderr)
-        return 1
-    return 0
-
+    return update_regions(regions, args.check, "make_reliability_table.py")
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -32,3 +32,26 @@ def region(path: Path, name: str) -> str | None:
     match = re.search(rf"<!-- {re.escape(name)} -->\n(.*?)<!-- /{re.escape(name)} -->",
                       path.read_text(encoding="utf-8"), re.DOTALL)
     return None if match is None else match.group(1)
+
+
+def update_regions(regions: dict, check: bool, script: str) -> int:
+    """Write each region's content (``regions``: name -> (path, content or None, which leaves
+    it as it is)) or, with ``check``, change nothing and report the regions that differ.
+    The exit code: 0, or 1 for a stale region or a file without the markers."""
+    import sys
+
+    stale = []
+    for name, (path, content) in regions.items():
+        if content is None:
+            continue
+        if check:
+            if (region(path, name) or "").rstrip() != content.rstrip():
+                stale.append(f"{path.name}: {name}")
+        elif not replace_region(path, name, content):
+            print(f"{path}: no <!-- {name} --> markers", file=sys.stderr)
+            return 1
+    if stale:
+        print(f"stale tables (run python docs/{script}): " + ", ".join(stale), file=sys.stderr)
+        return 1
+    return 0
+
