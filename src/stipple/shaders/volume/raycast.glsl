@@ -268,8 +268,8 @@ void main() {
 #endif
 
     float hit_t = 0.0;  // where along the ray the hit is
-#if defined BRICK_RESOLVE
-    // what the bricks' passes gathered along the ray
+#if defined BRICK_PASS || defined BRICK_RESOLVE
+    // what the bricks' passes gathered along the ray so far (the resolve: all of it)
     vec4 state = texelFetch(t_ray_state, ivec2(gl_FragCoord.xy), 0);
     vec4 state_gradient = texelFetch(t_ray_gradient, ivec2(gl_FragCoord.xy), 0);
 #if defined DVR_MODE
@@ -278,6 +278,10 @@ void main() {
 #if defined COMPOSITE
     paper_sum = state.z;
 #endif
+#endif
+#endif
+#if defined BRICK_RESOLVE
+#if defined DVR_MODE
     weighted_pos = accumulated * origin + state.w * dir;
     half_found = state_gradient.w >= 0.0;
     half_tex = origin + state_gradient.w * dir;
@@ -306,14 +310,7 @@ void main() {
 #endif
 #if defined BRICK_PASS
     // where earlier bricks left the ray
-    vec4 state = texelFetch(t_ray_state, ivec2(gl_FragCoord.xy), 0);
-    vec4 state_gradient = texelFetch(t_ray_gradient, ivec2(gl_FragCoord.xy), 0);
 #if defined DVR_MODE
-    accumulated = state.x;
-    shade_sum = state.y;
-#if defined COMPOSITE
-    paper_sum = state.z;
-#endif
     float weighted_t = state.w;
     // the opacity-weighted sum of gradients until half opacity, then the gradient there
     vec3 gradient_sum = state_gradient.xyz;
