@@ -89,7 +89,7 @@ class DotPasses:
                           for p in (self.compact, self.thin, self.thin_last, self.fill)}
         self.result = self.ping  # the tiles the fill reads: where the last round wrote
         self.fill_defines = {**defines, "AA_ANALYTIC": analytic, "FULLSCREEN_FAR": True}
-        self.id_target = self.id_depth = None  # read_ids' target, made on first use
+        self.ids = None  # read_ids' target, made on first use
 
     def tile_box(self, box: tuple[int, int, int, int] | None) -> tuple[int, int, int, int]:
         """The texels of the tiles holding the pixels of ``box`` (x, y, width, height), one
@@ -139,24 +139,26 @@ class DotPasses:
             source, target = target, source
         self.result = source
 
-    def fill_target(self, gbuffer: GBuffer):
-        """The picture with the scene's depth, tested but not written."""
-        key = ("fill", id(gbuffer.depth))
+    def fill_target(self, gbuffer: GBuffer, texture=None, key: str = "fill"):
+        """A target for ``texture`` (the picture by default) with the scene's depth, tested
+        but not written; one per depth buffer, made once."""
+        key = (key, id(gbuffer.depth))
         if key not in self.targets:
-            target = self.ctx.framebuffer(color_attachments=[self.picture],
+            target = self.ctx.framebuffer(color_attachments=[texture or self.picture],
                                           depth_attachment=gbuffer.depth)
             target.depth_mask = False
             self.targets[key] = target
         return self.targets[key]
 
-    def render_fill(self, gbuffer: GBuffer, box=None) -> None:
-        """The picture, drawn only where the scene drew (the depth test lets a software
-        rasteriser skip bare paper before shading it); dots end at the outline."""
+    def _draw_depth_tested(self, prog, target, gbuffer: GBuffer, box, clear, values: dict):
+        """``prog`` (the fill or its DOT_IDS variant) over the tiles into ``target``, cleared
+        to ``clear``, only where the scene drew (the depth test lets a software rasteriser
+        skip bare paper before shading it)."""
         ctx = self.ctx
-        target = self.fill_target(gbuffer)
         target.use()
         ctx.scissor = None
-        target.clear(1.0, 1.0, 1.0, 0.0)
+        target.clear(*clear)
+        ctx.disable(moderngl.BLEND)
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = ">"
         try:
@@ -164,14 +166,19 @@ class DotPasses:
             self.density.use(units.DOT_DENSITY)
             gbuffer.colour.use(units.SOURCE)
             self.result.use(units.DOT_TILES)
-            set_uniforms(self.fill, {"u_dot_diameter": self.dot_pixels,
-                                     "t_dot_density": units.DOT_DENSITY,
-                                     "t_colour": units.SOURCE, "t_tiles": units.DOT_TILES})
-            self.triangles[id(self.fill)].render()
+            set_uniforms(prog, {"u_dot_diameter": self.dot_pixels,
+                                "t_dot_density": units.DOT_DENSITY,
+                                "t_colour": units.SOURCE, "t_tiles": units.DOT_TILES, **values})
+            self.triangles[id(prog)].render()
         finally:
             ctx.scissor = None
             ctx.depth_func = "<"
             ctx.disable(moderngl.DEPTH_TEST)
+
+    def render_fill(self, gbuffer: GBuffer, box=None) -> None:
+        """The picture, drawn only where the scene drew; dots end at the outline."""
+        self._draw_depth_tested(self.fill, self.fill_target(gbuffer), gbuffer, box,
+                                (1.0, 1.0, 1.0, 0.0), {})
 
     def finished(self, gbuffer: GBuffer) -> Picture:
         """The picture with the G-buffer's geometry, for the silhouettes and resolves."""
@@ -196,41 +203,15 @@ class DotPasses:
         never pays for it."""
         import numpy as np
 
-        ctx = self.ctx
-        if self.id_target is None:
-            self.ids = ctx.texture(self.size, 4, dtype="u4")
+        if self.ids is None:
+            self.ids = self.ctx.texture(self.size, 4, dtype="u4")
             self.ids.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            self.id_program = program(ctx, "dots/fill.glsl",
+            self.id_program = program(self.ctx, "dots/fill.glsl",
                                       {**self.fill_defines, "DOT_IDS": True})
-            self.triangles[id(self.id_program)] = FullscreenTriangle(ctx, self.id_program)
-        if self.id_target is None or self.id_depth is not gbuffer.depth:
-            if self.id_target is not None:
-                self.id_target.release()
-            self.id_target = ctx.framebuffer(color_attachments=[self.ids],
-                                             depth_attachment=gbuffer.depth)
-            self.id_target.depth_mask = False
-            self.id_depth = gbuffer.depth
-        self.id_target.use()
-        ctx.scissor = None
-        self.id_target.clear(0.0, 0.0, 0.0, 0.0)
-        ctx.disable(moderngl.BLEND)
-        ctx.enable(moderngl.DEPTH_TEST)
-        ctx.depth_func = ">"
-        try:
-            ctx.scissor = box
-            self.density.use(units.DOT_DENSITY)
-            gbuffer.colour.use(units.SOURCE)
-            self.result.use(units.DOT_TILES)
-            set_uniforms(self.id_program, {"u_dot_diameter": self.dot_pixels,
-                                           "u_dot_tiles_x": self.tiles[0],
-                                           "t_dot_density": units.DOT_DENSITY,
-                                           "t_colour": units.SOURCE,
-                                           "t_tiles": units.DOT_TILES})
-            self.triangles[id(self.id_program)].render()
-        finally:
-            ctx.scissor = None
-            ctx.depth_func = "<"
-            ctx.disable(moderngl.DEPTH_TEST)
+            self.triangles[id(self.id_program)] = FullscreenTriangle(self.ctx, self.id_program)
+        self._draw_depth_tested(self.id_program, self.fill_target(gbuffer, self.ids, "ids"),
+                                gbuffer, box, (0.0, 0.0, 0.0, 0.0),
+                                {"u_dot_tiles_x": self.tiles[0]})
         return np.frombuffer(self.ids.read(), dtype=np.uint32).reshape(
             self.size[1], self.size[0], 4)
 
@@ -238,6 +219,5 @@ class DotPasses:
         for obj in (*self.triangles.values(), *self.targets.values(), self.ping, self.pong,
                     self.picture):
             obj.release()
-        if self.id_target is not None:
-            self.id_target.release()
+        if self.ids is not None:
             self.ids.release()
