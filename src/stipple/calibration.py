@@ -162,22 +162,22 @@ def density_table(kind: str, seed: int, dot_pixels: float) -> np.ndarray:
             + weight * measured_table(kind, seed, float(sizes[upper]))).astype(np.float32)
 
 
-_textures: dict = {}
-
-
 def density_texture(ctx, table: np.ndarray):
     """The table as a linearly filtered R32F texture, uploaded once per context and table."""
     import moderngl
 
-    key = (id(ctx), table.tobytes())
-    texture = _textures.get(key)
+    from .gpu.context import context_cache
+
+    cache = context_cache(ctx, "dot densities")
+    key = table.tobytes()
+    texture = cache.get(key)
     if texture is None:
         table = np.ascontiguousarray(table, dtype=np.float32)
         texture = ctx.texture((table.shape[1], table.shape[0]), 1, table.tobytes(), dtype="f4")
         texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
         texture.repeat_x = texture.repeat_y = False
-        if len(_textures) > 64:  # measuring makes many; keep the cache small
-            for old in list(_textures)[:32]:
-                _textures.pop(old).release()
-        _textures[key] = texture
+        if len(cache) > 64:  # measuring makes many; keep the cache small
+            for old in list(cache)[:32]:
+                cache.pop(old).release()
+        cache[key] = texture
     return texture

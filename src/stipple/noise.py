@@ -117,21 +117,21 @@ def linear_filter_cdf(res: int, seed: int, size: int = CDF_SIZE,
     return (np.searchsorted(samples, grid, side="right") / len(samples)).astype(np.float32)
 
 
-_textures: dict = {}
-
-
 def noise_sampler(ctx, linear: bool):
     """The sampler the noise texture is read with: REPEAT, nearest or linear filtering. Sampler
     objects leave the shared texture's own state alone."""
     import moderngl
 
-    key = (id(ctx), "sampler", linear)
-    sampler = _textures.get(key)
+    from .gpu.context import context_cache
+
+    cache = context_cache(ctx, "noise")
+    key = ("sampler", linear)
+    sampler = cache.get(key)
     if sampler is None:
         filtering = moderngl.LINEAR if linear else moderngl.NEAREST
         sampler = ctx.sampler(filter=(filtering, filtering), repeat_x=True, repeat_y=True,
                               repeat_z=True)
-        _textures[key] = sampler
+        cache[key] = sampler
     return sampler
 
 
@@ -142,20 +142,23 @@ def noise_textures(ctx, res: int, seed: int, linear: bool, kind: str = "white"):
     """
     import moderngl
 
-    key = (id(ctx), res, seed, kind)
-    tex = _textures.get(key)
+    from .gpu.context import context_cache
+
+    cache = context_cache(ctx, "noise")
+    key = (res, seed, kind)
+    tex = cache.get(key)
     if tex is None:
         tex = ctx.texture3d((res, res, res), 1, noise_levels(res, seed, kind).tobytes(),
                             dtype="f1")
-        _textures[key] = tex
+        cache[key] = tex
     cdf_tex = None
     if linear:
-        cdf_key = (id(ctx), res, seed, kind, "cdf")
-        cdf_tex = _textures.get(cdf_key)
+        cdf_key = (res, seed, kind, "cdf")
+        cdf_tex = cache.get(cdf_key)
         if cdf_tex is None:
             table = linear_filter_cdf(res, seed, kind=kind)
             cdf_tex = ctx.texture((len(table), 1), 1, table.tobytes(), dtype="f4")
             cdf_tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
             cdf_tex.repeat_x = cdf_tex.repeat_y = False
-            _textures[cdf_key] = cdf_tex
+            cache[cdf_key] = cdf_tex
     return tex, cdf_tex

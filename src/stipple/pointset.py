@@ -292,18 +292,17 @@ def decode(texels: np.ndarray, level: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return points.reshape(-1, 3), ranks.reshape(-1)
 
 
-_textures: dict = {}
-
-
 def point_texture(ctx, kind: str, seed: int):
     """The set as an RGBA8 3D texture, uploaded once per context."""
-    key = (id(ctx), kind, seed)
-    texture = _textures.get(key)
+    from .gpu.context import context_cache
+
+    cache = context_cache(ctx, "point sets")
+    texture = cache.get((kind, seed))
     if texture is None:
         import moderngl
 
         texture = ctx.texture3d((CELLS, CELLS, level_depth(LEVELS)), 4,
                                 point_texels(kind, seed).tobytes(), dtype="f1")
         texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        _textures[key] = texture
+        cache[(kind, seed)] = texture
     return texture

@@ -74,11 +74,6 @@ def release_context() -> None:
     for cache in _caches.pop(key, {}).values():
         for obj in cache.values():
             obj.release()
-    # noise.py keeps its textures in a table of its own, keyed by id(context) as well
-    from .. import noise
-
-    for texture_key in [k for k in noise._textures if k[0] == key]:
-        noise._textures.pop(texture_key).release()
     _context, _caps = None, None
     ctx.release()
 
