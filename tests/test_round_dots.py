@@ -275,6 +275,24 @@ def test_volumes_get_round_dots_in_iso_and_dvr(gl):
         assert np.median(dots.roundness[single]) <= 1.15, mode
 
 
+@pytest.mark.parametrize("dot_size, shade", [(4, 0.8), (6, 0.9)])
+def test_an_object_that_fills_the_frame_keeps_its_dots_along_the_frame_edges(gl, dot_size,
+                                                                             shade):
+    """The thinning looks two tiles around each dot, past the frame's edge into the empty
+    tiles around the grid: those must read as empty, not as dots that block their neighbours
+    (an integer target cleared with a float's bits did, and left strips along the right and
+    top edges of a close-up with 0.7 to 0.8 of the ink). A quad filling the frame has as much
+    ink in each strip two dots wide along the edges as in its middle."""
+    brightness, _ = picture(tilted_quad(0), 400, **constant(shade, zoom=3, dot_size=dot_size))
+    middle = 1.0 - brightness[100:300, 100:300].mean()
+    width = 2 * dot_size
+    strips = {"left": brightness[:, :width], "right": brightness[:, -width:],
+              "top": brightness[:width], "bottom": brightness[-width:]}
+    ink = {edge: round(1.0 - strip.mean(), 3) for edge, strip in strips.items()}
+    assert abs(middle - (1.0 - shade)) <= 0.02
+    assert all(value >= 0.85 * middle for value in ink.values()), (middle, ink)
+
+
 def test_round_dots_are_deterministic(gl, sphere):
     a = np.asarray(stipple.render(sphere, size=(200, 200)))
     b = np.asarray(stipple.render(sphere, size=(200, 200)))

@@ -71,6 +71,7 @@ class DotPasses:
         self.tile = tile_size(dot_pixels, analytic)
         self.tiles = (-(-size[0] // self.tile), -(-size[1] // self.tile))
         bordered = (self.tiles[0] + 2 * BORDER, self.tiles[1] + 2 * BORDER)
+        self.empty_tiles = EMPTY.to_bytes(4, "little") * (bordered[0] * bordered[1] * 4)
         self.ping = ctx.texture(bordered, 4, dtype="u4")
         self.pong = ctx.texture(bordered, 4, dtype="u4")
         self.picture = ctx.texture(size, 4, dtype="f1")
@@ -119,11 +120,11 @@ class DotPasses:
     def render_compact(self, gbuffer: GBuffer, box=None) -> None:
         ctx = self.ctx
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
-        for target in (self.ping, self.pong):
-            # every tile outside the box must read as empty to the passes after
-            self.targets[id(target)].use()
-            ctx.scissor = None
-            self.targets[id(target)].clear(color=(EMPTY, EMPTY, EMPTY, EMPTY))
+        # Every tile outside the box must read as empty to the passes after. Written, not
+        # cleared: moderngl clears an integer target with a float's bits (0xFFFFFFFF arrives
+        # as 0x4F800000, which reads as an undecided dot and blocks its neighbours).
+        for texture in (self.ping, self.pong):
+            texture.write(self.empty_tiles)
         self._draw(self.compact, self.ping, self.tile_box(box), self._tone_values(),
                    {"t_colour": (gbuffer.colour, units.SOURCE),
                     "t_normal": (gbuffer.normal, units.NORMAL)})
