@@ -83,7 +83,7 @@ def surface_table(with_passes: bool = False) -> str | None:
         for mode, target in case["targets"].items():
             value = target.get("added_cost", target.get("ratio_to_plain"))
             kind = "added cost" if "added_cost" in target else "ratio to plain"
-            targets.append(f"{case['mesh']} `{mode}` {kind} {value:.2f} (target at most "
+            targets.append(f"{case['mesh']} `{mode}` {kind} {value:.3f} (target at most "
                            f"{target['target']:g}: {'met' if target['met'] else 'missed'})")
     return ("\n".join(lines) + "\n\nTargets in this run: " + "; ".join(targets) + ".\n\n"
             + provenance(reports) + "\n")

@@ -282,24 +282,38 @@ def pen_up(path: Path) -> tuple[float, np.ndarray]:
     return travel, centres
 
 
+def spanning_tree_length(points: np.ndarray) -> float:
+    """The length of the minimum spanning tree of ``points``: a route through all of them is a
+    spanning tree, so no order of the dots travels less (the tree's edges are Delaunay
+    edges)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import minimum_spanning_tree
+    from scipy.spatial import Delaunay
+
+    points = np.unique(points, axis=0)
+    triangles = Delaunay(points).simplices
+    edges = np.unique(np.sort(np.vstack([triangles[:, [0, 1]], triangles[:, [1, 2]],
+                                         triangles[:, [0, 2]]]), axis=1), axis=0)
+    lengths = np.hypot(*(points[edges[:, 0]] - points[edges[:, 1]]).T)
+    graph = coo_matrix((lengths, (edges[:, 0], edges[:, 1])), shape=(len(points),) * 2)
+    return float(minimum_spanning_tree(graph).sum())
+
+
 def test_plot_order_cuts_the_pen_up_travel_on_the_bunny(tmp_path):
     """Against the renderer's tile order (already row by row), vpype's linesort cuts the
-    travel; no order can do better than the sum of each dot's distance to its nearest
-    neighbour, which the plot order comes close to."""
-    from scipy.spatial import cKDTree
-
+    travel, and comes close to the dots' minimum spanning tree, which no order can beat."""
     drawing = draw(size=(640, 480), silhouettes=True)
     file_order = drawing.save(tmp_path / "file.svg")
     plot_order = drawing.save(tmp_path / "plot.svg", plot_order=True)
     (before, dots_before), (after, dots_after) = pen_up(file_order), pen_up(plot_order)
     assert np.array_equal(np.unique(dots_before.round(2), axis=0),
                           np.unique(dots_after.round(2), axis=0))  # the same dots, reordered
-    nearest = cKDTree(dots_after).query(dots_after, k=2)[0][:, 1].sum()
+    bound = spanning_tree_length(dots_after)
     print(f"pen-up travel: tile order {before:.0f}, plot order {after:.0f} "
-          f"({before / after:.2f}x shorter); nearest-neighbour bound {nearest:.0f} "
-          f"({before / nearest:.2f}x below tile order)")
+          f"({before / after:.2f}x shorter); the dots' spanning tree {bound:.0f} "
+          f"({before / bound:.2f}x below tile order, the most any order could cut)")
     assert before / after >= 2.4
-    assert after <= 1.6 * nearest
+    assert after <= 1.4 * bound
 
 
 def test_plot_dot_point_is_a_short_round_capped_stroke(dots_only):
