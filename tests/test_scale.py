@@ -67,6 +67,33 @@ def test_a_triangle_soup_is_merged_into_the_shared_mesh_with_its_normals():
                          shared.normals[shared.indices.ravel()]).max() < 0.1
 
 
+@pytest.mark.parametrize("case, expected", [
+    ("sphere", True), ("two spheres", True), ("turned inside out", False),
+    ("one of two inside out", False), ("a hole", False), ("a face twice", False),
+    ("a height field", False), ("a triangle soup, merged", True)])
+def test_only_surfaces_bounding_solids_seen_from_outside_get_their_back_faces_culled(
+        case, expected):
+    """``encloses``: every edge met once each way and each piece enclosing a positive volume.
+    Anything else (open, inside out, in part or whole) is drawn two-sided."""
+    vertices, faces = sphere_mesh(2)
+    count = len(vertices)
+    meshes = {
+        "sphere": (vertices, faces),
+        "two spheres": (np.vstack([vertices, vertices + 3]), np.vstack([faces, faces + count])),
+        "turned inside out": (vertices, faces[:, ::-1]),
+        "one of two inside out": (np.vstack([vertices, vertices + 3]),
+                                  np.vstack([faces, (faces + count)[:, ::-1]])),
+        "a hole": (vertices, faces[1:]),
+        "a face twice": (vertices, np.vstack([faces, faces[:1]])),
+        "a height field": grid_mesh(20),
+        "a triangle soup, merged": (vertices[faces].reshape(-1, 3),
+                                    np.arange(3 * len(faces)).reshape(-1, 3)),
+    }
+    mesh = stipple.load_mesh(meshes[case])
+    assert mesh.encloses is expected
+    assert stipple.load_mesh(mesh, flat=True).encloses is expected  # the same surface
+
+
 def test_a_hash_collision_never_joins_different_points(monkeypatch):
     # every position gets the same hash: only the exact comparison can tell them apart
     monkeypatch.setattr(mesh_arrays, "_packed_keys",
@@ -120,17 +147,26 @@ def _samples_passed(renderer) -> int:
 
 
 def test_cells_nearest_first_shade_each_covered_pixel_about_once(gl):
+    """Drawn two-sided (as an open mesh is), the sphere's far side would be shaded first if
+    its cells came first; culled (as it is, being closed), no pixel is shaded twice."""
+    import dataclasses
+
     from stipple.render import MeshScene, resolve
 
     vertices, faces = sphere_mesh(6)  # 81,920 triangles: 27 cells
+    closed = stipple.load_mesh((vertices, faces))
     style, camera = resolve(None, Camera(size=(320, 240)), transparent=True)
-    with MeshScene(stipple.load_mesh((vertices, faces))).renderer(style, camera) as renderer:
+    with MeshScene(closed).renderer(style, camera) as renderer:
+        culled = _samples_passed(renderer)
+        covered = int((np.asarray(renderer.read())[..., 1] == 255).sum())
+    two_sided = dataclasses.replace(closed, encloses=False)
+    with MeshScene(two_sided).renderer(style, camera) as renderer:
         assert renderer.surface.order.cell_count > 8
         nearest = _samples_passed(renderer)
-        covered = int((np.asarray(renderer.read())[..., 1] == 255).sum())
         runs = renderer.surface.draws(renderer.framing.model_view)
         renderer.surface.order.runs = lambda model_view: runs[::-1]  # farthest first
         farthest = _samples_passed(renderer)
+    assert closed.encloses and culled <= 1.01 * covered, culled / covered
     assert nearest < 1.3 * covered, nearest / covered
     assert farthest > 1.6 * covered, farthest / covered
 

@@ -63,6 +63,9 @@ def test_scene_buffers_keep_arrays_aligned_for_typed_views():
     mesh = stipple.load_mesh(([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]]))
     header, decoded = decode(encode_mesh(mesh, "triangle"))
     assert header["kind"] == "mesh" and decoded["indices"].tolist() == [[0, 1, 2]]
+    # the viewer culls back faces where Python found the mesh bounds a solid
+    assert header["encloses"] is False
+    assert decode(encode_mesh(stipple.io.mesh.bunny(), "bunny"))[0]["encloses"] is True
 
 
 def test_the_build_ships_python_s_dot_data_under_the_names_the_server_uses(tmp_path, monkeypatch):

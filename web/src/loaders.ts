@@ -161,7 +161,10 @@ export function normaliseMesh(corners: Float32Array, where: string): MeshData {
   for (let i = 0; i < positions.length; i += 3) {
     radius = Math.max(radius, Math.hypot(positions[i] - centre[0], positions[i + 1] - centre[1], positions[i + 2] - centre[2]));
   }
-  return { kind: "mesh", name: where, positions, normals, indices: Uint32Array.from(kept), centre, radius };
+  // whether it encloses a solid is left unchecked here (stipple view's Python loader checks):
+  // drawn two-sided, which is right for any mesh
+  return { kind: "mesh", name: where, positions, normals, indices: Uint32Array.from(kept), centre, radius,
+           encloses: false };
 }
 
 // -- NRRD ---------------------------------------------------------------------------------

@@ -10,6 +10,7 @@ export interface MeshData {
   indices: Uint32Array;
   centre: number[];
   radius: number;
+  encloses: boolean;       // bounds solids seen from outside: back faces culled (mesh_arrays.encloses)
 }
 
 export interface VolumeData {
@@ -55,6 +56,7 @@ export function decodeScene(buffer: ArrayBuffer): SceneData {
   if (header.kind === "mesh") {
     return {
       kind: "mesh", name: header.name, centre: header.centre, radius: header.radius,
+      encloses: header.encloses === true,
       positions: arrays.positions.data as Float32Array,
       normals: arrays.normals.data as Float32Array,
       indices: arrays.indices.data as Uint32Array,

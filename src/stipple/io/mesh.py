@@ -36,6 +36,9 @@ class MeshData:
     radius: float
     scale: float           # file units per unit-cube unit
     source: str = ""
+    # the triangles bound solids seen from outside (mesh_arrays.encloses): the scene pass
+    # culls back faces, which can never show
+    encloses: bool = False
 
     @property
     def triangle_count(self) -> int:
@@ -237,8 +240,9 @@ def prepare_mesh(vertices: np.ndarray, faces: np.ndarray, where: str, flat: bool
     if not has_area:
         raise InputError(f"{where}: the mesh is degenerate (its triangles have no area)")
     centre, radius = mesh_arrays.bounding_sphere(positions)
+    encloses = mesh_arrays.encloses(positions, indices)
     report(1.0)
-    data = MeshData(positions, normals, indices, centre, radius, extent, where)
+    data = MeshData(positions, normals, indices, centre, radius, extent, where, encloses)
     return _flatten(data) if flat else data
 
 
@@ -263,7 +267,9 @@ def _flatten(data: MeshData) -> MeshData:
     corners = data.positions[data.indices.reshape(-1)]
     normals = np.repeat(mesh_arrays.face_normals(data.positions, data.indices), 3, axis=0)
     indices = np.arange(len(corners), dtype=np.uint32).reshape(-1, 3)
-    return MeshData(corners, normals, indices, data.centre, data.radius, data.scale, data.source)
+    # the same surface with its corners split: it encloses what the shared corners did
+    return MeshData(corners, normals, indices, data.centre, data.radius, data.scale, data.source,
+                    data.encloses)
 
 
 def bunny() -> MeshData:

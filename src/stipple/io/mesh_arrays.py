@@ -357,3 +357,85 @@ def face_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
         p0, p1, p2 = (positions[tri[:, k]] for k in range(3))
         out[rows] = np.cross(p1 - p0, p2 - p0)
     return normalise(out)
+
+
+# Meshes up to this many triangles are checked for a closed, outward surface (``encloses``):
+# the check sorts every edge, about a second a million triangles on two cores, and a larger
+# mesh is drawn two-sided without it.
+ENCLOSES_MAX_TRIANGLES = 2_000_000
+
+
+def _mix(keys: np.ndarray, salt: int) -> np.ndarray:
+    """A 64-bit mix of uint64 ``keys`` (splitmix64's finaliser), one function per ``salt``."""
+    z = keys + np.uint64(salt)
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+def _edges_pair_up(indices: np.ndarray, vertices: int) -> bool:
+    """Whether the edges (tail, head) and the edges turned round are the same multiset, to two
+    independent 64-bit hash sums (which wrap): chunk by chunk, in no more memory than a chunk
+    takes. Only a closed surface passes, but for a certain answer ``encloses`` sorts."""
+    sums = np.zeros((2, 2), dtype=np.uint64)
+    count = np.uint64(vertices)
+    with np.errstate(over="ignore"):
+        for rows in spans(len(indices)):
+            corners = indices[rows].astype(np.uint64)
+            following = corners[:, [1, 2, 0]]
+            for which, keys in enumerate((corners * count + following,
+                                          following * count + corners)):
+                for k, salt in enumerate((0x9E3779B97F4A7C15, 0x632BE59BD9B4E019)):
+                    sums[which, k] += _mix(keys, salt).sum(dtype=np.uint64)
+    return bool(np.array_equal(sums[0], sums[1]))
+
+
+def encloses(positions: np.ndarray, indices: np.ndarray) -> bool:
+    """Whether the triangles bound solids seen from outside: every edge is met once in each
+    direction (a closed surface, wound consistently) and each connected piece encloses a
+    positive volume (wound counter-clockwise seen from outside). From any point outside such
+    a surface a ray meets a front face first, so back faces never show and a scene pass may
+    cull them. False for meshes over ``ENCLOSES_MAX_TRIANGLES`` (not checked)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    count = len(indices)
+    if count == 0 or count > ENCLOSES_MAX_TRIANGLES:
+        return False
+    vertices = len(positions)
+    if not _edges_pair_up(indices, vertices):
+        return False  # open (the common case for scans): found without sorting anything
+    forward = np.empty(3 * count, dtype=np.int64)  # each edge, tail * vertices + head
+    backward = np.empty(3 * count, dtype=np.int64)  # and turned round
+    for rows in spans(count):
+        corners = indices[rows].astype(np.int64)
+        following = corners[:, [1, 2, 0]]
+        edges = slice(3 * rows.start, 3 * rows.stop)
+        forward[edges] = (corners * vertices + following).ravel()
+        backward[edges] = (following * vertices + corners).ravel()
+    forward.sort()
+    if np.any(forward[1:] == forward[:-1]):
+        return False  # an edge met twice in one direction: not one consistent surface
+    backward.sort()
+    if not np.array_equal(forward, backward):
+        return False  # an edge met in one direction only: a hole or a flipped triangle
+    del backward
+    # The sorted edges are the graph's rows as they stand; every edge is there both ways, so
+    # its strongly connected pieces are the surface's connected pieces.
+    tails, heads = np.divmod(forward, vertices)
+    del forward
+    starts = np.searchsorted(tails, np.arange(vertices + 1))
+    del tails
+    graph = csr_matrix((np.ones(len(heads), dtype=np.int8), heads, starts),
+                       shape=(vertices, vertices))
+    pieces, piece = connected_components(graph, directed=True, connection="strong")
+    del graph, heads
+    volume = np.zeros(pieces)
+    for rows in spans(count):
+        part = indices[rows]
+        p0, p1, p2 = (positions[part[:, k]].astype(np.float64) for k in range(3))
+        volume += np.bincount(piece[part[:, 0]], np.einsum("ij,ij->i", p0, np.cross(p1, p2)),
+                              minlength=pieces)
+    # vertices no triangle uses are pieces of their own, with no volume
+    used = np.unique(piece[indices[:, 0]])
+    return bool(np.all(volume[used] > 0))

@@ -62,7 +62,7 @@ def decode(buffer: bytes) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
 
 def encode_mesh(mesh: MeshData, name: str) -> bytes:
     return encode({"kind": "mesh", "name": name, "centre": [float(v) for v in mesh.centre],
-                   "radius": float(mesh.radius)},
+                   "radius": float(mesh.radius), "encloses": bool(mesh.encloses)},
                   {"positions": mesh.positions.astype(np.float32),
                    "normals": mesh.normals.astype(np.float32),
                    "indices": mesh.indices.astype(np.uint32)})

@@ -108,10 +108,13 @@ export class SurfacePass {
   readonly writesViewDepth = true; // the normal target's alpha holds -z_camera
   private readonly drawable: Drawable;
 
+  // ``encloses``: the mesh bounds solids seen from outside (MeshData.encloses), so its back
+  // faces never show and are culled, as the Python surface pass does
   constructor(geometry: THREE.BufferGeometry, private readonly style: Style,
-              private readonly order: ViewOrder | null = null) {
+              private readonly order: ViewOrder | null = null, encloses = false) {
     const material = makeMaterial(SurfacePass.shader, styleDefines(style),
-                                  { depthTest: true, depthWrite: true, side: THREE.DoubleSide });
+                                  { depthTest: true, depthWrite: true,
+                                    side: encloses ? THREE.FrontSide : THREE.DoubleSide });
     this.drawable = new Drawable(geometry, material);
   }
 
