@@ -147,26 +147,17 @@ def _samples_passed(renderer) -> int:
 
 
 def test_cells_nearest_first_shade_each_covered_pixel_about_once(gl):
-    """Drawn two-sided (as an open mesh is), the sphere's far side would be shaded first if
-    its cells came first; culled (as it is, being closed), no pixel is shaded twice."""
-    import dataclasses
-
     from stipple.render import MeshScene, resolve
 
     vertices, faces = sphere_mesh(6)  # 81,920 triangles: 27 cells
-    closed = stipple.load_mesh((vertices, faces))
     style, camera = resolve(None, Camera(size=(320, 240)), transparent=True)
-    with MeshScene(closed).renderer(style, camera) as renderer:
-        culled = _samples_passed(renderer)
-        covered = int((np.asarray(renderer.read())[..., 1] == 255).sum())
-    two_sided = dataclasses.replace(closed, encloses=False)
-    with MeshScene(two_sided).renderer(style, camera) as renderer:
+    with MeshScene(stipple.load_mesh((vertices, faces))).renderer(style, camera) as renderer:
         assert renderer.surface.order.cell_count > 8
         nearest = _samples_passed(renderer)
+        covered = int((np.asarray(renderer.read())[..., 1] == 255).sum())
         runs = renderer.surface.draws(renderer.framing.model_view)
         renderer.surface.order.runs = lambda model_view: runs[::-1]  # farthest first
         farthest = _samples_passed(renderer)
-    assert closed.encloses and culled <= 1.01 * covered, culled / covered
     assert nearest < 1.3 * covered, nearest / covered
     assert farthest > 1.6 * covered, farthest / covered
 

@@ -207,46 +207,6 @@ def test_view_and_up_axes():
     assert top_w == pytest.approx(front_w, rel=0.05) and top_h < front_h
 
 
-@pytest.mark.parametrize("options", [
-    dict(), dict(projection="ortho", view=(200.0, -30.0)), dict(up="z", view=(60.0, 50.0)),
-    dict(up="x", zoom=2.5, silhouettes=True), dict(style="paper", aa="analytic")],
-    ids=["default", "ortho from below", "up z", "up x close with lines", "texel dots"])
-def test_culling_the_back_faces_of_a_closed_mesh_leaves_the_picture_as_it_was(options):
-    """The bunny bounds a solid, so its back faces are culled: from outside they never show,
-    and the picture is the two-sided one to the byte in every projection, up axis and mode."""
-    import dataclasses
-
-    from stipple.io.mesh import bunny
-
-    mesh = bunny()
-    assert mesh.encloses
-    two_sided = dataclasses.replace(mesh, encloses=False)
-    options = dict(size=(240, 180), progress=False, **options)
-    style = options.pop("style", None)
-    culled = np.asarray(stipple.render(mesh, style, **options))
-    drawn = np.asarray(stipple.render(two_sided, style, **options))
-    assert np.array_equal(culled, drawn)
-
-
-def test_a_mesh_marked_closed_is_drawn_with_its_back_faces_culled():
-    """What the flag does: a sphere turned inside out, marked as enclosing anyway, loses its
-    near half (its outward faces are the inner ones) and shows the far half's inside, while
-    drawn two-sided it looks as the sphere does."""
-    import dataclasses
-
-    vertices, faces = sphere_mesh(3)
-    inside_out = stipple.load_mesh((vertices, faces[:, ::-1]))
-    assert not inside_out.encloses
-    shade = dict(size=(160, 160), tone="plain", transparent=True, progress=False)
-    two_sided = np.asarray(stipple.render(inside_out, **shade))
-    culled = np.asarray(stipple.render(dataclasses.replace(inside_out, encloses=True), **shade))
-    assert np.array_equal(two_sided[..., 1] > 0, culled[..., 1] > 0)  # the same outline
-    covered = two_sided[..., 1] > 0
-    # the far half's inside faces the light the other way: the shading differs
-    assert np.abs(two_sided[..., 0][covered].astype(float)
-                  - culled[..., 0][covered].astype(float)).mean() > 10
-
-
 def test_dot_size_in_millimetres_needs_dpi():
     with pytest.raises(stipple.UsageError, match="--dpi"):
         stipple.render(quad_mesh(), dot_size="0.2mm", size=(64, 64))

@@ -13,6 +13,7 @@ import os
 import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any, Callable
 
@@ -36,13 +37,24 @@ class MeshData:
     radius: float
     scale: float           # file units per unit-cube unit
     source: str = ""
-    # the triangles bound solids seen from outside (mesh_arrays.encloses): the scene pass
-    # culls back faces, which can never show
-    encloses: bool = False
+    # whether the triangles bound solids seen from outside, where known in advance; None:
+    # found out by ``encloses`` when first asked
+    solid: bool | None = None
 
     @property
     def triangle_count(self) -> int:
         return int(len(self.indices))
+
+    @cached_property
+    def encloses(self) -> bool:
+        """Whether the triangles bound solids seen from outside (mesh_arrays.encloses), so
+        that back faces never show: the viewer, which draws a view again and again, culls
+        them (stipple view asks when it serves the mesh). Checked when first asked, not on
+        loading: the check sorts every edge (and imports scipy's graph module, a third of a
+        second), which a single picture would not win back."""
+        if self.solid is not None:
+            return self.solid
+        return mesh_arrays.encloses(self.positions, self.indices)
 
 
 def _trimesh():
@@ -240,9 +252,8 @@ def prepare_mesh(vertices: np.ndarray, faces: np.ndarray, where: str, flat: bool
     if not has_area:
         raise InputError(f"{where}: the mesh is degenerate (its triangles have no area)")
     centre, radius = mesh_arrays.bounding_sphere(positions)
-    encloses = mesh_arrays.encloses(positions, indices)
     report(1.0)
-    data = MeshData(positions, normals, indices, centre, radius, extent, where, encloses)
+    data = MeshData(positions, normals, indices, centre, radius, extent, where)
     return _flatten(data) if flat else data
 
 
@@ -267,9 +278,10 @@ def _flatten(data: MeshData) -> MeshData:
     corners = data.positions[data.indices.reshape(-1)]
     normals = np.repeat(mesh_arrays.face_normals(data.positions, data.indices), 3, axis=0)
     indices = np.arange(len(corners), dtype=np.uint32).reshape(-1, 3)
-    # the same surface with its corners split: it encloses what the shared corners did
+    # the same surface with its corners split: it encloses what the shared corners did (and
+    # the check joins the corners again where that is not yet known)
     return MeshData(corners, normals, indices, data.centre, data.radius, data.scale, data.source,
-                    data.encloses)
+                    data.solid)
 
 
 def bunny() -> MeshData:

@@ -360,8 +360,8 @@ def face_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
 
 
 # Meshes up to this many triangles are checked for a closed, outward surface (``encloses``):
-# the check sorts every edge, about a second a million triangles on two cores, and a larger
-# mesh is drawn two-sided without it.
+# the check sorts every edge, about a second a million triangles on two cores (a third of a
+# second more to import scipy's graph module), and a larger mesh is drawn two-sided.
 ENCLOSES_MAX_TRIANGLES = 2_000_000
 
 
@@ -394,14 +394,20 @@ def encloses(positions: np.ndarray, indices: np.ndarray) -> bool:
     """Whether the triangles bound solids seen from outside: every edge is met once in each
     direction (a closed surface, wound consistently) and each connected piece encloses a
     positive volume (wound counter-clockwise seen from outside). From any point outside such
-    a surface a ray meets a front face first, so back faces never show and a scene pass may
-    cull them. False for meshes over ``ENCLOSES_MAX_TRIANGLES`` (not checked)."""
+    a surface a ray meets a front face first, so back faces do not show (but where the
+    surface passes through itself, at a few pixels) and a scene pass may cull them. False for
+    meshes over ``ENCLOSES_MAX_TRIANGLES`` (not checked)."""
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import connected_components
 
     count = len(indices)
     if count == 0 or count > ENCLOSES_MAX_TRIANGLES:
         return False
+    if _is_soup(indices):  # corners stored per triangle (a flat-shaded mesh): join them
+        merged = merge_duplicates(positions, indices)
+        if merged is None:
+            return False
+        positions, indices = merged
     vertices = len(positions)
     if not _edges_pair_up(indices, vertices):
         return False  # open (the common case for scans): found without sorting anything

@@ -57,17 +57,9 @@ class SurfacePass:
         draws = self.draws(framing.model_view)
         target.clear()
         ctx.enable(moderngl.DEPTH_TEST)
+        ctx.disable(moderngl.CULL_FACE)
         ctx.disable(moderngl.BLEND)
         model_view = framing.model_view
-        if self.mesh.encloses:
-            # Back faces of a closed surface never show from outside (the camera always is:
-            # the near plane lies outside the bounding sphere); culling them spares the
-            # rasteriser half the triangles. The framing only rotates (camera.py), so the
-            # outward faces stay counter-clockwise.
-            ctx.enable(moderngl.CULL_FACE)
-            ctx.cull_face = "back"
-        else:
-            ctx.disable(moderngl.CULL_FACE)
         normal_matrix = np.linalg.inv(model_view[:3, :3]).T
         set_uniforms(self.program, {
             "u_model_view": column_major(model_view),
