@@ -254,6 +254,20 @@ def test_a_dropped_mesh_replaces_the_model(page, kind):
     assert page.errors == []
 
 
+def test_the_served_bunny_is_drawn_with_back_faces_culled_and_a_dropped_mesh_two_sided(page):
+    """stipple view found the bunny closed (MeshData.encloses), so the viewer culls its back
+    faces (three.js FrontSide, 0); a dropped mesh is not checked in the browser and is drawn
+    two-sided (DoubleSide, 2). Parity with stipple render, which draws two-sided, is tested
+    above for the culled bunny."""
+    side = "() => window.stipple.viewer.scenePass.material.side"
+    assert page.js("() => window.stipple.viewer.scene.data.encloses") is True
+    assert page.js(side) == 0
+    drop_file(page, "sphere.obj", mesh_bytes("obj"))
+    page.picture()
+    assert page.js("() => window.stipple.viewer.scene.data.encloses") is False
+    assert page.js(side) == 2
+
+
 def test_a_dropped_garbage_file_shows_the_error_and_keeps_the_model(page):
     before, before_coverage = page.picture()
     drop_file(page, "broken.ply", b"ply\nformat ascii 1.0\nelement vertex 3\nend_header\n1 2")
