@@ -14,6 +14,8 @@ from stipple.io.mesh import bunny
 
 HERE = Path(__file__).parent / "images"
 MODES = ["none", "ssaa:3", "msaa:4", "tangent:8", "analytic"]
+# the modes anti-alias the paper's texel dots (msaa and tangent do not apply to round dots)
+TEXEL = "paper"
 
 
 def labelled(tiles: list[np.ndarray], labels: list[str], gap: int = 6) -> Image.Image:
@@ -36,14 +38,15 @@ def aa_strip(mesh) -> Image.Image:
     neighbours so each pixel's grey level can be seen."""
     tiles = []
     for aa in MODES:
-        image = np.asarray(stipple.render(mesh, size=(640, 480), aa=aa, silhouettes=True))
+        image = np.asarray(stipple.render(mesh, TEXEL, size=(640, 480), aa=aa,
+                                          silhouettes=True))
         crop = image[168:278, 280:390]
         tiles.append(np.repeat(np.repeat(crop, 2, axis=0), 2, axis=1))
     return labelled(tiles, [f"--aa {aa}" for aa in MODES])
 
 
 def aa_full(mesh) -> Image.Image:
-    tiles = [np.asarray(stipple.render(mesh, size=(320, 240), aa=aa, silhouettes=True))
+    tiles = [np.asarray(stipple.render(mesh, TEXEL, size=(320, 240), aa=aa, silhouettes=True))
              for aa in MODES]
     return labelled(tiles, [f"--aa {aa}" for aa in MODES])
 

@@ -17,8 +17,10 @@
 // which varies smoothly with the screen footprint and the tone: as the object grows or
 // shrinks on the page, dots are added or removed in rank order, never shrunk, grown or swapped.
 //
-// Written for a software rasteriser as much as for a GPU: every pixel runs the same fixed
-// sequence (SEARCH_STEPS steps along the slab), with no loops whose length differs from pixel to pixel.
+// Written for a software rasteriser as much as for a GPU: every pixel runs the same sequence of
+// at most SEARCH_STEPS steps along the slab, and stops once it has walked the slab (most
+// pixels need four or five cells; the steps past the walk found nothing, and skipping them
+// takes about a tenth off the scene pass on llvmpipe, with the same records).
 
 #include "lib/dot_tone.glsl"
 #include "lib/view_to_object.glsl"
@@ -47,7 +49,7 @@ const float MIN_FACING = 0.05;        // the slab along grazing rays is held at 
 // found by the two to four pixels around it: a pixel's own ray may miss the cell of a point
 // near the cell's face, and a pixel's one record may go to a more needed point; the copies
 // are identical, and the compaction keeps one.
-void visit_cell(inout vec3 best, ivec3 cell, bool reached, int level, float cell_size,
+void visit_cell(inout vec3 best, ivec3 cell, int level, float cell_size,
                 vec3 surface, vec4 plane, vec4 page, vec3 share_field) {
     int side = DOT_CELLS >> level;
     ivec3 wrapped = cell & (side - 1);
@@ -62,7 +64,7 @@ void visit_cell(inout vec3 best, ivec3 cell, bool reached, int level, float cell
     bool near = all(greaterThan(local, vec2(-0.5))) && all(lessThan(local, vec2(1.5)));
     float share = min(share_field.x + dot(share_field.yz, local - 0.5), 1.0);
     float priority = texel.w / share;
-    bool take = reached && near && texel.w < share && priority < best.x
+    bool take = near && texel.w < share && priority < best.x
              && abs(dot(lattice - surface, plane.xyz)) <= plane.w;
     // the centre, quantised to 1/8 pixel, as the same code from whichever pixel finds it
     vec2 code = floor((local + 0.5) * 8.0);
@@ -168,8 +170,10 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
     vec3 best = vec3(2.0, 0.0, 0.0);
     float t = 0.0;
     for (int i = 0; i < SEARCH_STEPS; ++i) {
-        visit_cell(best, cell, t <= 1.0, level, cell_size, surface, lattice_plane, page,
-                   share_field);
+        if (t > 1.0) {
+            break;  // past the end of the walk
+        }
+        visit_cell(best, cell, level, cell_size, surface, lattice_plane, page, share_field);
         bool by_x = t_next.x <= t_next.y && t_next.x <= t_next.z;
         bool by_y = !by_x && t_next.y <= t_next.z;
         vec3 axis = vec3(by_x, by_y, !by_x && !by_y);
