@@ -120,6 +120,27 @@ def tile_period(paper: np.ndarray, mask: np.ndarray, expected: float) -> tuple[i
     return period_x, period_y, float(row[period_x])
 
 
+def assert_compiles_for_desktop_and_webgl2(name: str, tmp_path: Path,
+                                           defines: dict | None = None) -> None:
+    """Program ``name`` with ``defines`` compiles on the driver here (GPUError otherwise) and,
+    where glslangValidator is installed, as GLSL ES 3.00 for WebGL2 (skipped without it)."""
+    import shutil
+    import subprocess
+
+    from stipple.gpu.context import get_context
+    from stipple.gpu.programs import build_source, program
+
+    program(get_context(), name, defines)
+    validator = shutil.which("glslangValidator")
+    if validator is None:
+        pytest.skip("glslangValidator (glslang-tools) is not installed: WebGL2 not checked")
+    for stage, suffix in (("vertex", "vert"), ("fragment", "frag")):
+        path = tmp_path / f"shader.{suffix}"
+        path.write_text(build_source(name, stage, "webgl2", defines))
+        result = subprocess.run([validator, str(path)], capture_output=True, text=True)
+        assert result.returncode == 0, result.stdout + result.stderr
+
+
 def run_cli(capsys, *args):
     """(exit code, stdout, stderr) of ``stipple ARGS...`` run in this process."""
     from stipple.cli import main

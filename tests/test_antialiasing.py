@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import stipple
-from conftest import (PAPER, PAPER_FLAGS, interior, quad_mesh, render_rgba, sphere_mesh,
-                      tile_period)
+from conftest import (PAPER, PAPER_FLAGS, assert_compiles_for_desktop_and_webgl2, interior,
+                      quad_mesh, render_rgba, sphere_mesh, tile_period)
 from helpers_aa import bunny_render, check_golden, golden_mismatch, grey_fraction
 from stipple.errors import GPUError, UsageError
 from stipple.style import Style
@@ -252,18 +252,4 @@ SHADER_VARIANTS = [
 def test_aa_and_post_shaders_compile_for_desktop_and_webgl2(name, defines, tmp_path):
     """Desktop here; GLSL ES 3.00 where glslangValidator is installed. (post/msaa_resolve.glsl
     is desktop only: GLSL ES 3.00 has no sampler2DMS.)"""
-    import shutil
-    import subprocess
-
-    from stipple.gpu.context import get_context
-    from stipple.gpu.programs import build_source, program
-
-    program(get_context(), name, defines)  # raises GPUError if it fails
-    validator = shutil.which("glslangValidator")
-    if validator is None:
-        pytest.skip("glslangValidator (glslang-tools) is not installed: WebGL2 not checked")
-    for stage, suffix in (("vertex", "vert"), ("fragment", "frag")):
-        path = tmp_path / f"shader.{suffix}"
-        path.write_text(build_source(name, stage, "webgl2", defines))
-        result = subprocess.run([validator, str(path)], capture_output=True, text=True)
-        assert result.returncode == 0, result.stdout + result.stderr
+    assert_compiles_for_desktop_and_webgl2(name, tmp_path, defines)

@@ -15,7 +15,7 @@ from stipple.camera import Camera
 from stipple.errors import InputError
 from stipple.io import mesh_arrays
 
-from conftest import sphere_mesh
+from conftest import assert_compiles_for_desktop_and_webgl2, sphere_mesh
 
 
 def grid_mesh(n: int, dtype=np.float32):
@@ -493,22 +493,7 @@ def test_a_blurred_region_is_that_region_of_the_whole_blur(shapes_field):
 
 
 def test_the_ray_state_copy_compiles_for_desktop_and_webgl2(tmp_path):
-    import shutil
-    import subprocess
-
-    from stipple.gpu.context import get_context
-    from stipple.gpu.programs import build_source, program
-
-    name = "volume/ray_state_copy.glsl"
-    program(get_context(), name)  # raises GPUError if it fails
-    validator = shutil.which("glslangValidator")
-    if validator is None:
-        pytest.skip("glslangValidator (glslang-tools) is not installed: WebGL2 not checked")
-    for stage, suffix in (("vertex", "vert"), ("fragment", "frag")):
-        path = tmp_path / f"copy.{suffix}"
-        path.write_text(build_source(name, stage, "webgl2"))
-        result = subprocess.run([validator, str(path)], capture_output=True, text=True)
-        assert result.returncode == 0, result.stdout + result.stderr
+    assert_compiles_for_desktop_and_webgl2("volume/ray_state_copy.glsl", tmp_path)
 
 
 # -- the scale bench -------------------------------------------------------------------------

@@ -22,7 +22,7 @@ import stipple
 from stipple.io.mesh import bunny
 from stipple.vector import VectorDrawing
 
-from conftest import OUTPUT, blurred_difference, run_cli
+from conftest import OUTPUT, assert_compiles_for_desktop_and_webgl2, blurred_difference, run_cli
 
 SIZE = (480, 360)
 SVG = "{http://www.w3.org/2000/svg}"
@@ -399,22 +399,9 @@ def test_an_unwritable_output_is_exit_5_and_leaves_no_file(capsys, tmp_path, box
 
 
 def test_the_id_variant_of_the_fill_compiles_for_desktop_and_webgl2(tmp_path):
-    import shutil
-
-    from stipple.gpu.context import get_context
-    from stipple.gpu.programs import build_source, program
-
     defines = {"DOT_TILE": 4, "DOT_IDS": True, "FULLSCREEN_FAR": True, "AA_ANALYTIC": True,
                "TONE_THREE": True}
-    program(get_context(), "dots/fill.glsl", defines)
-    validator = shutil.which("glslangValidator")
-    if validator is None:
-        pytest.skip("glslangValidator (glslang-tools) is not installed: WebGL2 not checked")
-    for stage, suffix in (("vertex", "vert"), ("fragment", "frag")):
-        path = tmp_path / f"shader.{suffix}"
-        path.write_text(build_source("dots/fill.glsl", stage, "webgl2", defines))
-        result = subprocess.run([validator, str(path)], capture_output=True, text=True)
-        assert result.returncode == 0, result.stdout + result.stderr
+    assert_compiles_for_desktop_and_webgl2("dots/fill.glsl", tmp_path, defines)
 
 
 def test_every_registered_writer_resolves_and_saving_dispatches_on_it(monkeypatch, tmp_path,

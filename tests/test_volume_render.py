@@ -12,7 +12,7 @@ import pytest
 from PIL import Image
 
 import stipple
-from conftest import PAPER, run_cli
+from conftest import PAPER, assert_compiles_for_desktop_and_webgl2, run_cli
 from stipple.errors import InputError, UsageError
 from stipple.io.volume import Volume, from_array
 from stipple.volume import (VolumeOptions, VolumeRenderer, VolumeWarning, prepare_field,
@@ -542,21 +542,7 @@ VOLUME_VARIANTS = [
 
 @pytest.mark.parametrize("defines", VOLUME_VARIANTS)
 def test_volume_shader_compiles_for_desktop_and_webgl2(defines, tmp_path):
-    import shutil
-    import subprocess
-
-    from stipple.gpu.context import get_context
-    from stipple.gpu.programs import build_source, program
-
     from stipple.passes.volume_pass import MAX_RANGES
 
     defines = dict(defines, MAX_RANGES=MAX_RANGES)  # the loader's define (volume_defines)
-    program(get_context(), "volume/raycast.glsl", defines)  # raises GPUError if it fails
-    validator = shutil.which("glslangValidator")
-    if validator is None:
-        pytest.skip("glslangValidator (glslang-tools) is not installed: WebGL2 not checked")
-    for stage, suffix in (("vertex", "vert"), ("fragment", "frag")):
-        path = tmp_path / f"raycast.{suffix}"
-        path.write_text(build_source("volume/raycast.glsl", stage, "webgl2", defines))
-        result = subprocess.run([validator, str(path)], capture_output=True, text=True)
-        assert result.returncode == 0, result.stdout + result.stderr
+    assert_compiles_for_desktop_and_webgl2("volume/raycast.glsl", tmp_path, defines)
