@@ -98,17 +98,10 @@ def nested_ranks(points: np.ndarray, rng: np.random.Generator, farthest: bool) -
     order: list[int] = []
     if not farthest:
         for level in range(LEVELS - 1, -1, -1):
-            keys = _level_keys(points, level)
-            filled = np.zeros((CELLS >> level) ** 3, dtype=bool)
-            filled[keys[chosen]] = True
-            candidates = rng.permutation(np.nonzero(~chosen & ~filled[keys])[0])
-            _, first = np.unique(keys[candidates], return_index=True)
-            new = rng.permutation(candidates[first])
+            new = rng.permutation(_newcomers(points, chosen, level, rng))
             chosen[new] = True
             order += new.tolist()
-        ranks = np.empty(n, dtype=np.int64)
-        ranks[np.asarray(order)] = np.arange(n)
-        return ranks
+        return _ranks_of(order)
     tree = cKDTree(points % period, boxsize=period)
     nearest = np.full(n, np.inf)
 
@@ -125,14 +118,7 @@ def nested_ranks(points: np.ndarray, rng: np.random.Generator, farthest: bool) -
         return near[closer], dist2[closer]
 
     for level in range(LEVELS - 1, -1, -1):
-        keys = _level_keys(points, level)
-        filled = np.zeros((CELLS >> level) ** 3, dtype=bool)
-        filled[keys[chosen]] = True
-        # the level's new points: one at random in each empty cell (choosing the farthest
-        # instead lines the points of a level up in rows on some slices)
-        candidates = rng.permutation(np.nonzero(~chosen & ~filled[keys])[0])
-        _, first = np.unique(keys[candidates], return_index=True)
-        new = candidates[first]
+        new = _newcomers(points, chosen, level, rng)
         is_new = np.zeros(n, dtype=bool)
         is_new[new] = True
         heap = [(-nearest[j], int(j)) for j in new]
@@ -147,8 +133,26 @@ def nested_ranks(points: np.ndarray, rng: np.random.Generator, farthest: bool) -
             for a, d in zip(*choose(j, radius)):
                 if is_new[a] and not chosen[a]:
                     heapq.heappush(heap, (-float(d), int(a)))
-    ranks = np.empty(n, dtype=np.int64)
-    ranks[np.asarray(order)] = np.arange(n)
+    return _ranks_of(order)
+
+
+def _newcomers(points: np.ndarray, chosen: np.ndarray, level: int,
+               rng: np.random.Generator) -> np.ndarray:
+    """Level ``level``'s new points: one at random in each of its cells that no point chosen
+    so far lies in (choosing the farthest instead lines the points of a level up in rows on
+    some slices)."""
+    keys = _level_keys(points, level)
+    filled = np.zeros((CELLS >> level) ** 3, dtype=bool)
+    filled[keys[chosen]] = True
+    candidates = rng.permutation(np.nonzero(~chosen & ~filled[keys])[0])
+    _, first = np.unique(keys[candidates], return_index=True)
+    return candidates[first]
+
+
+def _ranks_of(order: list[int]) -> np.ndarray:
+    """Rank indices from the points in rank order."""
+    ranks = np.empty(len(order), dtype=np.int64)
+    ranks[np.asarray(order)] = np.arange(len(order))
     return ranks
 
 
