@@ -256,6 +256,17 @@ def stream(ray, actors: list, count: int, submit: Callable[[Any, int], Any], *,
             return next_task - 1
         return None
 
+    def finished(task: int, value: Any) -> Iterator[tuple[int, Any]]:
+        """``task``'s value now, or (``ordered``) every value held whose turn has come."""
+        nonlocal next_out
+        if not ordered:
+            yield task, value
+            return
+        held[task] = value
+        while next_out in held:
+            yield next_out, held.pop(next_out)
+            next_out += 1
+
     def fill() -> None:
         for slot in sorted(alive, key=lambda s: load[s]):
             while load[slot] < TASKS_PER_ACTOR:
@@ -285,24 +296,12 @@ def stream(ray, actors: list, count: int, submit: Callable[[Any, int], Any], *,
             value = TaskFailed(f"{type(cause).__name__}: {_one_line(cause)}" if cause is not None
                                else _one_line(exc))
         fill()
-        if not ordered:
-            yield task, value
-            continue
-        held[task] = value
-        while next_out in held:
-            yield next_out, held.pop(next_out)
-            next_out += 1
+        yield from finished(task, value)
         fill()
     # every actor gone for good: what was not drawn is lost, and said to be, never left out
     for task in sorted(set(retry) | set(range(next_task, count))):
-        lost = ActorLost(f"no Ray worker was left to draw it ({len(actors)} died)")
-        if not ordered:
-            yield task, lost
-            continue
-        held[task] = lost
-    while next_out in held:
-        yield next_out, held.pop(next_out)
-        next_out += 1
+        yield from finished(task, ActorLost(f"no Ray worker was left to draw it "
+                                            f"({len(actors)} died)"))
 
 
 # -- animations ----------------------------------------------------------------------------------
