@@ -94,6 +94,47 @@ def test_only_surfaces_bounding_solids_seen_from_outside_get_their_back_faces_cu
     assert stipple.load_mesh(mesh, flat=True).encloses is expected  # the same surface
 
 
+def test_the_scene_pass_culls_back_faces_only_of_surfaces_bounding_solids():
+    """Culling follows ``encloses``. A sphere turned inside out shows the camera back faces
+    on its near half and front faces on its far half: drawn two-sided, as it is, the near
+    half is what shows; taken for a solid, its near half is culled and the far half shows."""
+    import dataclasses
+
+    from stipple.render import MeshScene, resolve
+
+    vertices, faces = sphere_mesh(3)
+    inside_out = stipple.load_mesh((vertices, faces[:, ::-1]))
+    assert not inside_out.encloses
+    style, camera = resolve(None, Camera(size=(96, 96)), tone="plain")
+    depths = []
+    for mesh in (inside_out, dataclasses.replace(inside_out, solid=True)):
+        with MeshScene(mesh).renderer(style, camera) as renderer:
+            renderer.draw()
+            depths.append(renderer.read_depth())
+    two_sided, culled = depths
+    inside = (two_sided < 1.0) & (culled < 1.0)
+    assert inside.mean() > 0.3 and np.array_equal(two_sided < 1.0, culled < 1.0)
+    assert (culled[inside] > two_sided[inside]).all()
+
+
+@pytest.mark.parametrize("view", [(0.0, 0.0), (130.0, -40.0), (250.0, 70.0)])
+def test_culling_the_bunnys_back_faces_leaves_its_picture_as_drawn_two_sided(view):
+    """Seen from outside a surface bounding solids, back faces are hidden: culling them
+    changes no more than the few pixels where the bunny's surface passes through itself
+    (a wrong winding would show its inside instead)."""
+    import dataclasses
+
+    from stipple.io.mesh import bunny as built_in_bunny
+
+    bunny = built_in_bunny()
+    assert bunny.encloses
+    two_sided = dataclasses.replace(bunny, solid=False)
+    for options in ({"tone": "plain"}, {"silhouettes": True}):
+        culled = np.asarray(stipple.render(bunny, size=(240, 180), view=view, **options))
+        drawn = np.asarray(stipple.render(two_sided, size=(240, 180), view=view, **options))
+        assert (culled != drawn).mean() <= 1e-4
+
+
 def test_a_hash_collision_never_joins_different_points(monkeypatch):
     # every position gets the same hash: only the exact comparison can tell them apart
     monkeypatch.setattr(mesh_arrays, "_packed_keys",
@@ -149,9 +190,13 @@ def _samples_passed(renderer) -> int:
 def test_cells_nearest_first_shade_each_covered_pixel_about_once(gl):
     from stipple.render import MeshScene, resolve
 
+    import dataclasses
+
     vertices, faces = sphere_mesh(6)  # 81,920 triangles: 27 cells
+    # drawn two-sided (not taken for the solid it bounds): its far half is drawn too
+    sphere = dataclasses.replace(stipple.load_mesh((vertices, faces)), solid=False)
     style, camera = resolve(None, Camera(size=(320, 240)), transparent=True)
-    with MeshScene(stipple.load_mesh((vertices, faces))).renderer(style, camera) as renderer:
+    with MeshScene(sphere).renderer(style, camera) as renderer:
         assert renderer.surface.order.cell_count > 8
         nearest = _samples_passed(renderer)
         covered = int((np.asarray(renderer.read())[..., 1] == 255).sum())

@@ -48,10 +48,9 @@ class MeshData:
     @cached_property
     def encloses(self) -> bool:
         """Whether the triangles bound solids seen from outside (mesh_arrays.encloses), so
-        that back faces never show: the viewer, which draws a view again and again, culls
-        them (stipple view asks when it serves the mesh). Checked when first asked, not on
-        loading: the check sorts every edge (and imports scipy's graph module, a third of a
-        second), which a single picture would not win back."""
+        that back faces never show and the scene pass culls them (passes/surface_pass.py; the
+        viewer too, told by stipple view). Checked when a scene pass is made or the mesh is
+        served, not on loading: about 0.02 s for the bunny, 0.3 s for a million triangles."""
         if self.solid is not None:
             return self.solid
         return mesh_arrays.encloses(self.positions, self.indices)

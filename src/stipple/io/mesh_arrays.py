@@ -359,9 +359,9 @@ def face_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
     return normalise(out)
 
 
-# Meshes up to this many triangles are checked for a closed, outward surface (``encloses``):
-# the check sorts every edge, about a second a million triangles on two cores (a third of a
-# second more to import scipy's graph module), and a larger mesh is drawn two-sided.
+# Meshes up to this many triangles are checked for a closed, outward surface (``encloses``), in
+# about a quarter of a second a million triangles on two cores; a larger mesh is drawn
+# two-sided.
 ENCLOSES_MAX_TRIANGLES = 2_000_000
 
 
@@ -376,7 +376,8 @@ def _mix(keys: np.ndarray, salt: int) -> np.ndarray:
 def _edges_pair_up(indices: np.ndarray, vertices: int) -> bool:
     """Whether the edges (tail, head) and the edges turned round are the same multiset, to two
     independent 64-bit hash sums (which wrap): chunk by chunk, in no more memory than a chunk
-    takes. Only a closed surface passes, but for a certain answer ``encloses`` sorts."""
+    takes. Two different multisets of edges agree on both sums by chance alone, about once in
+    2^128 meshes."""
     sums = np.zeros((2, 2), dtype=np.uint64)
     count = np.uint64(vertices)
     with np.errstate(over="ignore"):
@@ -391,12 +392,13 @@ def _edges_pair_up(indices: np.ndarray, vertices: int) -> bool:
 
 
 def encloses(positions: np.ndarray, indices: np.ndarray) -> bool:
-    """Whether the triangles bound solids seen from outside: every edge is met once in each
-    direction (a closed surface, wound consistently) and each connected piece encloses a
-    positive volume (wound counter-clockwise seen from outside). From any point outside such
-    a surface a ray meets a front face first, so back faces do not show (but where the
-    surface passes through itself, at a few pixels) and a scene pass may cull them. False for
-    meshes over ``ENCLOSES_MAX_TRIANGLES`` (not checked)."""
+    """Whether the triangles bound solids seen from outside: every edge is met as often in one
+    direction as in the other (a closed surface, wound consistently; it may touch itself) and
+    each connected piece encloses a positive volume (wound counter-clockwise seen from
+    outside). Crossing such a surface from a face's front to its back always leads inwards,
+    so from any point outside it a ray meets a front face first: back faces do not show (but
+    where the surface passes through itself, at a few pixels) and a scene pass may cull them.
+    False for meshes over ``ENCLOSES_MAX_TRIANGLES`` (not checked)."""
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import connected_components
 
@@ -410,32 +412,13 @@ def encloses(positions: np.ndarray, indices: np.ndarray) -> bool:
         positions, indices = merged
     vertices = len(positions)
     if not _edges_pair_up(indices, vertices):
-        return False  # open (the common case for scans): found without sorting anything
-    forward = np.empty(3 * count, dtype=np.int64)  # each edge, tail * vertices + head
-    backward = np.empty(3 * count, dtype=np.int64)  # and turned round
-    for rows in spans(count):
-        corners = indices[rows].astype(np.int64)
-        following = corners[:, [1, 2, 0]]
-        edges = slice(3 * rows.start, 3 * rows.stop)
-        forward[edges] = (corners * vertices + following).ravel()
-        backward[edges] = (following * vertices + corners).ravel()
-    forward.sort()
-    if np.any(forward[1:] == forward[:-1]):
-        return False  # an edge met twice in one direction: not one consistent surface
-    backward.sort()
-    if not np.array_equal(forward, backward):
-        return False  # an edge met in one direction only: a hole or a flipped triangle
-    del backward
-    # The sorted edges are the graph's rows as they stand; every edge is there both ways, so
-    # its strongly connected pieces are the surface's connected pieces.
-    tails, heads = np.divmod(forward, vertices)
-    del forward
-    starts = np.searchsorted(tails, np.arange(vertices + 1))
-    del tails
-    graph = csr_matrix((np.ones(len(heads), dtype=np.int8), heads, starts),
+        return False  # open, or a flipped triangle: an edge met more often one way
+    # The pieces: two edges of each triangle join its three corners.
+    links = csr_matrix((np.ones(2 * count, dtype=np.int8),
+                        (indices[:, :2].ravel(), indices[:, 1:].ravel())),
                        shape=(vertices, vertices))
-    pieces, piece = connected_components(graph, directed=True, connection="strong")
-    del graph, heads
+    pieces, piece = connected_components(links, directed=True, connection="weak")
+    del links
     volume = np.zeros(pieces)
     for rows in spans(count):
         part = indices[rows]

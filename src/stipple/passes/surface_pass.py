@@ -40,6 +40,10 @@ class SurfacePass:
             mesh.positions, mesh.indices,
             lambda first, rows: self.ibo.write(np.ascontiguousarray(rows, dtype=np.uint32),
                                                offset=first * 12))
+        # A surface bounding solids seen from outside shows no back faces: they are culled,
+        # which on llvmpipe takes about a quarter off a frame of plain shading (the viewer
+        # does the same). Decided here, once: every picture of this pass is drawn alike.
+        self.cull_back_faces = mesh.encloses
         self.vao = ctx.vertex_array(self.program, [(self.positions, "3f", "a_position"),
                                                    (self.normals, "3f", "a_normal")],
                                     index_buffer=self.ibo, index_element_size=4)
@@ -57,7 +61,12 @@ class SurfacePass:
         draws = self.draws(framing.model_view)
         target.clear()
         ctx.enable(moderngl.DEPTH_TEST)
-        ctx.disable(moderngl.CULL_FACE)
+        if self.cull_back_faces:
+            ctx.front_face = "ccw"
+            ctx.cull_face = "back"
+            ctx.enable(moderngl.CULL_FACE)
+        else:
+            ctx.disable(moderngl.CULL_FACE)
         ctx.disable(moderngl.BLEND)
         model_view = framing.model_view
         normal_matrix = np.linalg.inv(model_view[:3, :3]).T
@@ -79,6 +88,7 @@ class SurfacePass:
                     # up, so without this the queue of a huge mesh grows by gigabytes
                     ctx.finish()
                     drawn = 0
+        ctx.disable(moderngl.CULL_FACE)
 
     def release(self) -> None:
         for obj in (self.vao, self.positions, self.normals, self.ibo):

@@ -109,7 +109,7 @@ export class SurfacePass {
   private readonly drawable: Drawable;
 
   // ``encloses``: the mesh bounds solids seen from outside (MeshData.encloses), so its back
-  // faces never show and are culled, as the Python surface pass does
+  // faces never show and are culled, as the Python surface pass does (passes/surface_pass.py)
   constructor(geometry: THREE.BufferGeometry, private readonly style: Style,
               private readonly order: ViewOrder | null = null, encloses = false) {
     const material = makeMaterial(SurfacePass.shader, styleDefines(style),
