@@ -108,8 +108,8 @@ def round_passes_table() -> str | None:
         lines.append(f"| `{name}` | {entry['median_ms']:.1f} | " + " | ".join(
             f"{passes[stage]['median_ms']:.1f}" if stage in passes else "–" for stage in stages)
             + " |")
-    return ("\n".join(lines) + "\n\nEach pass timed on its own, `finish()` after it; the scene "
-            "pass of a round-dot mode includes the search of the point set.\n\n"
+    return ("\n".join(lines) + "\n\nEach pass timed on its own, `finish()` after it; "
+            "`dots_search` is the search of the point set, once a pixel the scene drew.\n\n"
             + provenance([report]) + "\n")
 
 

@@ -26,7 +26,8 @@ from .io.mesh import MeshData, load_mesh
 from .options import length_to_pixels
 from .passes.dots import tile_capacity
 from .passes.gbuffer import GBuffer
-from .passes.shading import DotScale, bind_dots, round_dots, screen_texel_uniforms
+from .passes.shading import (DotScale, bind_dots, round_dots, screen_texel_uniforms,
+                             style_defines)
 from .passes.surface_pass import SurfacePass
 from .progress import Progress, progress_for
 from .style import DOT_PIXELS_RANGE, Style, aa_mode, load_style, style_fields
@@ -224,7 +225,8 @@ class Renderer(abc.ABC):
                 raise UsageError(f"--aa {style.aa} filters texel dots at one scale: give "
                                  "--dot-scaling object with it, or use --dots round")
             self.texel_pixels = dot_pixels_for(style, dpi) * self.scale
-        self.gbuffer = GBuffer(self.ctx, self.render_size, samples=samples)
+        self.gbuffer = GBuffer(self.ctx, self.render_size, samples=samples,
+                               precise_depth=self.round_dots)
         self.released = False
 
     def _round_dot_pixels(self, camera: Camera) -> float:
@@ -290,7 +292,8 @@ class Renderer(abc.ABC):
                              self.dot_density_texture(),
                              analytic=aa_mode(style.aa)[0] == "analytic",
                              three_tone=style.tone == "three-tone",
-                             thinned=style.noise == "blue")
+                             thinned=style.noise == "blue",
+                             search_defines=style_defines(style))
         if style.silhouettes:
             # scene passes that put the view depth in the normal's alpha save a fetch per tap
             from_texture = not getattr(self.scene_pass(), "writes_view_depth", False)
@@ -361,6 +364,8 @@ class Renderer(abc.ABC):
             tiles = dots.tile_box(box)
             tile_megapixels = tiles[2] * tiles[3] * dots.tile ** 2 / 1e6
             stages += [
+                ("dots_search", lambda box=box: self._search_dots(box),
+                 _megapixels(box, self.render_size)),
                 ("dots_compact", lambda box=box: dots.render_compact(self.gbuffer, box),
                  tile_megapixels),
                 ("dots_thin", lambda box=box: dots.render_thin(box), tile_megapixels),
@@ -398,12 +403,15 @@ class Renderer(abc.ABC):
             if self.screen_texels:
                 set_uniforms(program, screen_texel_uniforms(
                     self.framing, self.render_size, self.texel_pixels))
-            if self.round_dots:
-                scale = DotScale(self.dot_pixels, self.dot_cell)
-                bind_dots(self.ctx, program, self.style, self.framing, self.render_size, scale,
-                          tile_capacity(self.post.dots.tile), self.dot_density_texture())
         with per_sample_shading(self.ctx, self.aa_kind == "msaa"):
             scene.render(self.gbuffer, self.framing, self.noise_scale, self.light)
+
+    def _search_dots(self, box) -> None:
+        dots = self.post.dots
+        scale = DotScale(self.dot_pixels, self.dot_cell)
+        bind_dots(self.ctx, dots.search, self.style, self.framing, self.render_size, scale,
+                  tile_capacity(dots.tile), self.dot_density_texture())
+        dots.render_search(self.gbuffer, self.framing, box)
 
     def report_progress(self, progress: Callable[[int, int], None] | None) -> None:
         """Have the scene pass call ``progress(done, total)`` as it draws, where it can split

@@ -2,14 +2,14 @@
 // (round dots, silhouettes, then the ssaa resolve), each only where the style asks for it. A
 // Pipeline is made for one style and one output size; every frame gives it the view.
 import * as THREE from "three";
-import { boxCorners, multiply, transformPoint, transpose3, upper3, type Framing } from "./camera";
+import { boxCorners, invert, multiply, transformPoint, transpose3, upper3, type Framing } from "./camera";
 import type { NoiseTextures } from "./noise";
 import type { DotTextures } from "./pointset";
 import { DotPasses, tileCapacity } from "./passes/dots";
 import { GBuffer } from "./passes/gbuffer";
-import { SilhouettePass } from "./passes/silhouette";
+import { SilhouettePass, viewUniforms } from "./passes/silhouette";
 import { SupersampleResolve } from "./passes/resolve";
-import { dotUniforms, mat3, pixelWorld, screenTexelUniforms } from "./passes/common";
+import { dotUniforms, mat3, mat4, pixelWorld, screenTexelUniforms } from "./passes/common";
 import { lengthToPixels, schema, styleDefines, StyleError, type Style } from "./schema";
 import { setUniforms } from "./shaders";
 
@@ -37,7 +37,7 @@ export type Box = [number, number, number, number];
 
 export class UnsupportedInViewer extends Error {}
 
-// passes/shading.py round_dots: whether the scene pass leaves dot records for the dot passes
+// passes/shading.py round_dots: whether the dot passes draw round dots from the G-buffer
 // (read off the switches Python gives the style, so the rule is Python's alone)
 export function roundDots(style: Style): boolean {
   return styleDefines(style).DOTS_ROUND === true;
@@ -154,7 +154,8 @@ export class Pipeline {
     this.renderSize = [size[0] * this.scale, size[1] * this.scale];
     this.roundDots = roundDots(style);
     this.linePixels = style.silhouettes ? lengthToPixels(style.line_width, dpi, "--line-width") : 0;
-    this.gbuffer = new GBuffer(this.renderSize, { linearColour: this.scale > 1 });
+    this.gbuffer = new GBuffer(this.renderSize, { linearColour: this.scale > 1,
+                                                  preciseDepth: this.roundDots });
     if (style.silhouettes) {
       this.silhouette = new SilhouettePass(style, this.renderSize, this.linePixels * this.scale);
     }
@@ -189,6 +190,7 @@ export class Pipeline {
       threeTone: this.style.tone === "three-tone",
       thinned: this.style.noise === "blue",
       linearPicture: this.scale > 1,
+      searchDefines: styleDefines(this.style),
     });
     return this.dots;
   }
@@ -212,24 +214,27 @@ export class Pipeline {
         const texelPixels = dotPixelsFor(this.style, this.dpi) * this.scale;
         setUniforms(material, screenTexelUniforms(framing, this.renderSize, texelPixels));
       }
-      if (dots && dotTextures) {
-        // the cell scale is the default framing's whatever the view: the same dots for the
-        // same object in every picture (render.py Renderer.__init__)
-        const scale = {
-          pixels: dots.dotPixels,
-          cell: dotCell(inputs.reference, inputs.centre, inputs.radius, this.renderSize[1],
-                        dotPixelsFor(this.style, this.dpi) * this.scale),
-        };
-        setUniforms(material, dotUniforms(framing, this.renderSize, scale, tileCapacity(dots.tile),
-                                          dotTextures));
-      }
       this.scenePass.render(renderer, this.gbuffer, framing, noiseScale, noise);
     }]];
     // Post passes are scissored to the object's box on screen: bare paper needs no work.
     if (dots && dotTextures) {
       const box = this.screenBox(framing, 1);
       const density = dotTextures.density;
+      // the cell scale is the default framing's whatever the view: the same dots for the same
+      // object in every picture (render.py Renderer.__init__)
+      const scale = {
+        pixels: dots.dotPixels,
+        cell: dotCell(inputs.reference, inputs.centre, inputs.radius, this.renderSize[1],
+                      dotPixelsFor(this.style, this.dpi) * this.scale),
+      };
+      const textures = dotTextures;
       stages.push(
+        ["dots_search", () => dots.renderSearch(renderer, this.gbuffer, {
+          ...dotUniforms(framing, this.renderSize, scale, tileCapacity(dots.tile), textures),
+          ...viewUniforms(framing.projection),
+          u_camera_to_object: mat4(invert(framing.modelView)),
+          u_view_to_object: mat3(transpose3(upper3(framing.modelView))),
+        }, box)],
         ["dots_compact", () => dots.renderCompact(renderer, this.gbuffer, density, box)],
         ["dots_thin", () => dots.renderThin(renderer, density, box)],
         ["dots_fill", () => dots.renderFill(renderer, this.gbuffer, density, box)],

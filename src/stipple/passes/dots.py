@@ -1,9 +1,11 @@
-"""Round dots (``--dots round``): the G-buffer's dot records become discs on the page.
+"""Round dots (``--dots round``): the G-buffer becomes discs on the page.
 
-The scene pass (surface or volume) leaves in its colour target the shade and, at the pixels
-around the projection of each point of the object-space set chosen for the tone, that point's
-position and priority (shaders/lib/dots.glsl). Three passes at the screen's scale follow:
+The scene pass (surface or volume) leaves the shade, the normal and the depth of every pixel
+it drew. Four passes at the screen's scale follow:
 
+0. ``search`` (full resolution, where the scene drew): at the pixels around the projection of
+   each point of the object-space set chosen for the tone, that point's position and priority
+   (shaders/dots/search.glsl, shaders/lib/dots.glsl), in a target of dot records;
 1. ``compact`` (tile resolution): the records of each tile of ``tile`` × ``tile`` pixels,
    the four most needed kept, packed and sorted (shaders/lib/dot_tiles.glsl);
 2. ``thin`` (tile resolution, ``THIN_ROUNDS`` greedy rounds and a last one): a pick in priority
@@ -15,8 +17,8 @@ position and priority (shaders/lib/dots.glsl). Three passes at the screen's scal
 
 Tiles are a dot diameter wide (plus one pixel for anti-aliased edges), so a pixel needs only
 four tiles to find every dot that reaches it. The tile size is a compile-time define, so every
-loop in the three shaders has a fixed length: a software rasteriser pays for a loop of changing
-length several times over. All three read only textures a WebGL2 viewer has (integer textures,
+loop in the shaders has a fixed length: a software rasteriser pays for a loop of changing
+length several times over. All four read only textures a WebGL2 viewer has (integer textures,
 texelFetch) and draw one full-screen triangle each.
 """
 
@@ -27,10 +29,13 @@ from typing import NamedTuple
 
 import moderngl
 
+import numpy as np
+
 from ..gpu import units
-from ..gpu.programs import program, set_uniforms
+from ..gpu.programs import column_major, program, set_uniforms
 from .fullscreen import FullscreenTriangle
 from .gbuffer import GBuffer
+from .silhouette_pass import view_uniforms
 
 EMPTY = 0xFFFFFFFF
 BORDER = 2            # empty tiles around the grid (shaders/lib/dot_tiles.glsl)
@@ -58,12 +63,15 @@ class Picture(NamedTuple):
 
 
 class DotPasses:
-    """compact -> thin -> fill for discs of ``dot_pixels`` diameter on a target of ``size``."""
+    """search -> compact -> thin -> fill for discs of ``dot_pixels`` diameter on a target of
+    ``size``."""
 
     def __init__(self, ctx, size: tuple[int, int], dot_pixels: float, density, *,
-                 analytic: bool, three_tone: bool, thinned: bool = True):
+                 analytic: bool, three_tone: bool, thinned: bool = True,
+                 search_defines: dict | None = None):
         """``density``: the tone calibration's texture (stipple/calibration.py); ``thinned``
-        False draws the dots as they fall (white noise), without the thinning rounds."""
+        False draws the dots as they fall (white noise), without the thinning rounds;
+        ``search_defines``: the style's (passes/shading.py style_defines), for the search."""
         self.thinned = thinned
         self.ctx, self.size = ctx, size
         self.density = density
@@ -75,19 +83,24 @@ class DotPasses:
         self.ping = ctx.texture(bordered, 4, dtype="u4")
         self.pong = ctx.texture(bordered, 4, dtype="u4")
         self.picture = ctx.texture(size, 4, dtype="f1")
-        for texture in (self.ping, self.pong, self.picture):
+        # the colour target's layout with each pixel's dot record (dots/search.glsl)
+        self.records = ctx.texture(size, 4, dtype="f1")
+        for texture in (self.ping, self.pong, self.picture, self.records):
             texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self.targets = {id(t): ctx.framebuffer(color_attachments=[t])
                         for t in (self.ping, self.pong, self.picture)}
         defines = {"DOT_TILE": self.tile, "TONE_THREE": three_tone,
                    "DOTS_UNTHINNED": not thinned}
+        self.search = program(ctx, "dots/search.glsl",
+                              {**(search_defines or {}), "FULLSCREEN_FAR": True})
         self.compact = program(ctx, "dots/compact.glsl", defines)
         self.thin = program(ctx, "dots/thin.glsl", defines)
         self.thin_last = program(ctx, "dots/thin.glsl", {**defines, "THIN_LAST": True})
         self.fill = program(ctx, "dots/fill.glsl", {**defines, "AA_ANALYTIC": analytic,
                                                     "FULLSCREEN_FAR": True})
         self.triangles = {id(p): FullscreenTriangle(ctx, p)
-                          for p in (self.compact, self.thin, self.thin_last, self.fill)}
+                          for p in (self.search, self.compact, self.thin, self.thin_last,
+                                    self.fill)}
         self.result = self.ping  # the tiles the fill reads: where the last round wrote
         self.fill_defines = {**defines, "AA_ANALYTIC": analytic, "FULLSCREEN_FAR": True}
         self.ids = None  # read_ids' target, made on first use
@@ -117,6 +130,21 @@ class DotPasses:
         self.density.use(units.DOT_DENSITY)
         return {"u_dot_diameter": self.dot_pixels, "t_dot_density": units.DOT_DENSITY}
 
+    def render_search(self, gbuffer: GBuffer, framing, box=None) -> None:
+        """The dot records, where the scene drew. The point set, the calibration and the
+        view's uniforms of the search (passes/shading.py bind_dots) are bound by the caller."""
+        gbuffer.normal.use(units.NORMAL)
+        # cleared whole: the compaction reads a pixel beyond the box's tiles
+        self._draw_depth_tested(
+            self.search, self.fill_target(gbuffer, self.records, "search"), gbuffer, box,
+            (0.0, 0.0, 0.0, 0.0), {
+                "t_normal": units.NORMAL,
+                "u_target_size": tuple(float(v) for v in self.size),
+                "u_camera_to_object": column_major(np.linalg.inv(framing.model_view)),
+                "u_view_to_object": column_major(framing.model_view[:3, :3].T),
+                **view_uniforms(framing.projection)},
+            source=gbuffer.colour)
+
     def render_compact(self, gbuffer: GBuffer, box=None) -> None:
         ctx = self.ctx
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
@@ -126,7 +154,7 @@ class DotPasses:
         for texture in (self.ping, self.pong):
             texture.write(self.empty_tiles)
         self._draw(self.compact, self.ping, self.tile_box(box), self._tone_values(),
-                   {"t_colour": (gbuffer.colour, units.SOURCE),
+                   {"t_colour": (self.records, units.SOURCE),
                     "t_normal": (gbuffer.normal, units.NORMAL)})
 
     def render_thin(self, box=None) -> None:
@@ -151,10 +179,12 @@ class DotPasses:
             self.targets[key] = target
         return self.targets[key]
 
-    def _draw_depth_tested(self, prog, target, gbuffer: GBuffer, box, clear, values: dict):
-        """``prog`` (the fill or its DOT_IDS variant) over the tiles into ``target``, cleared
-        to ``clear``, only where the scene drew (the depth test lets a software rasteriser
-        skip bare paper before shading it)."""
+    def _draw_depth_tested(self, prog, target, gbuffer: GBuffer, box, clear, values: dict,
+                           source=None):
+        """``prog`` (the search, the fill or its DOT_IDS variant) into ``target``, cleared to
+        ``clear``, only where the scene drew (the depth test lets a software rasteriser skip
+        bare paper before shading it), reading ``source`` (the records by default) as
+        ``t_colour``, the tiles and the calibration."""
         ctx = self.ctx
         target.use()
         ctx.scissor = None
@@ -165,7 +195,7 @@ class DotPasses:
         try:
             ctx.scissor = box
             self.density.use(units.DOT_DENSITY)
-            gbuffer.colour.use(units.SOURCE)
+            (self.records if source is None else source).use(units.SOURCE)
             self.result.use(units.DOT_TILES)
             set_uniforms(prog, {"u_dot_diameter": self.dot_pixels,
                                 "t_dot_density": units.DOT_DENSITY,
@@ -218,7 +248,7 @@ class DotPasses:
 
     def release(self) -> None:
         for obj in (*self.triangles.values(), *self.targets.values(), self.ping, self.pong,
-                    self.picture):
+                    self.picture, self.records):
             obj.release()
         if self.ids is not None:
             self.ids.release()

@@ -9,18 +9,24 @@ import moderngl
 class GBuffer:
     """Colour (RGBA8: paper brightness and coverage), normal (RGBA16F: camera-space normal, and
     in alpha 0 on paper, elsewhere the view depth -z_camera where the scene pass has
-    ``writes_view_depth`` set, else any positive value), depth (the depth buffer)."""
+    ``writes_view_depth`` set, else any positive value; negated where no outline may start),
+    depth (the depth buffer)."""
 
-    def __init__(self, ctx, size: tuple[int, int], *, normals: bool = True, samples: int = 0):
+    def __init__(self, ctx, size: tuple[int, int], *, normals: bool = True, samples: int = 0,
+                 precise_depth: bool = False):
         """``samples`` > 0 makes multisample targets (``--aa msaa:K``), read with texelFetch
-        of a sampler2DMS; ``resolve_pass.MultisampleResolve`` turns them into a plain G-buffer."""
+        of a sampler2DMS; ``resolve_pass.MultisampleResolve`` turns them into a plain G-buffer.
+        ``precise_depth``: the normal target in 32-bit floats, for the round-dot search, which
+        places each pixel's surface point from the view depth (to a millionth, where half
+        floats give a thousandth: a third of the thin slab the dots are taken from)."""
         self.ctx = ctx
         self.size = size
         self.samples = samples
         self.colour = ctx.texture(size, 4, dtype="f1", samples=samples)
         self.normal = None
         if normals:
-            self.normal = ctx.texture(size, 4, dtype="f2", samples=samples)
+            self.normal = ctx.texture(size, 4, dtype="f4" if precise_depth else "f2",
+                                      samples=samples)
         self.depth = ctx.depth_texture(size, samples=samples)
         if not samples:  # multisample textures have no sampler state
             self.colour.filter = (moderngl.NEAREST, moderngl.NEAREST)

@@ -1,5 +1,6 @@
-// passes/dots.py DotPasses (--dots round): the G-buffer's dot records become discs on the page.
-// compact (tile resolution: each tile's four most needed records, dots/compact.glsl) -> thin
+// passes/dots.py DotPasses (--dots round): the G-buffer becomes discs on the page. search (full
+// resolution, where the scene drew: each pixel's dot record, dots/search.glsl) -> compact (tile
+// resolution: each tile's four most needed records, dots/compact.glsl) -> thin
 // (THIN_ROUNDS greedy rounds and a last one, ping-ponging between two RGBA32UI tile targets
 // with DOT_BORDER empty tiles around the grid, dots/thin.glsl) -> fill (full resolution, where
 // the scene drew: a depth test GREATER against the G-buffer's depth, dots/fill.glsl). The tile
@@ -8,6 +9,7 @@ import * as THREE from "three";
 import { schema } from "../schema";
 import { makeMaterial, setUniforms } from "../shaders";
 import { Drawable, fullscreenTriangle, sharedTarget } from "./common";
+import type { Defines } from "../shaders";
 import type { GBuffer } from "./gbuffer";
 
 const { DOT_BORDER, DOT_EMPTY, THIN_ROUNDS, TILE_ROOM } = schema.constants;
@@ -40,13 +42,19 @@ export interface DotOptions {
   threeTone: boolean;
   thinned: boolean;        // false: white noise, drawn as the points fall
   linearPicture: boolean;  // the ssaa resolve reads the picture with bilinear taps
+  searchDefines: Defines;  // the style's (styleDefines), for the search
 }
 
 export class DotPasses {
-  static readonly shaders = ["dots/compact.glsl", "dots/thin.glsl", "dots/fill.glsl"];
+  static readonly shaders = ["dots/search.glsl", "dots/compact.glsl", "dots/thin.glsl",
+                             "dots/fill.glsl"];
   readonly tile: number;
   readonly tiles: [number, number];
   readonly picture: THREE.WebGLRenderTarget;
+  readonly search: Drawable;
+  // the colour target's layout with each pixel's dot record (dots/search.glsl)
+  private readonly records: THREE.WebGLRenderTarget;
+  private searchTarget: { target: THREE.WebGLRenderTarget; framebuffer: WebGLFramebuffer } | null = null;
   private readonly ping: THREE.WebGLRenderTarget;
   private readonly pong: THREE.WebGLRenderTarget;
   private readonly compact: Drawable;
@@ -69,11 +77,21 @@ export class DotPasses {
       type: THREE.UnsignedByteType, format: THREE.RGBAFormat, minFilter: filter, magFilter: filter,
     });
     this.picture.texture.colorSpace = THREE.NoColorSpace;
+    this.records = new THREE.WebGLRenderTarget(size[0], size[1], {
+      depthBuffer: false, stencilBuffer: false, generateMipmaps: false,
+      type: THREE.UnsignedByteType, format: THREE.RGBAFormat,
+      minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter,
+    });
+    this.records.texture.colorSpace = THREE.NoColorSpace;
     const defines = { DOT_TILE: this.tile, TONE_THREE: options.threeTone,
                       DOTS_UNTHINNED: !options.thinned };
     const pass = (shader: string, extra: Record<string, boolean> = {}, depth = false) =>
       new Drawable(fullscreenTriangle(), makeMaterial(shader, { ...defines, ...extra },
                                                       { depthTest: depth, depthWrite: false }));
+    this.search = new Drawable(fullscreenTriangle(), makeMaterial(
+      "dots/search.glsl", { ...options.searchDefines, FULLSCREEN_FAR: true },
+      { depthTest: true, depthWrite: false }));
+    this.search.material.depthFunc = THREE.GreaterDepth;
     this.compact = pass("dots/compact.glsl");
     this.thin = pass("dots/thin.glsl");
     this.thinLast = pass("dots/thin.glsl", { THIN_LAST: true });
@@ -107,6 +125,23 @@ export class DotPasses {
     return { u_dot_diameter: this.dotPixels, t_dot_density: density };
   }
 
+  // The dot records, where the scene drew (a depth test GREATER, as the fill); ``values``: the
+  // search's uniforms for the view
+  // (common.ts dotUniforms, the camera's inverse and view constants).
+  renderSearch(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, values: Record<string, unknown>,
+               box: Box | null): void {
+    this.searchTarget ??= sharedTarget(renderer, this.records, gbuffer.target);
+    // cleared whole: the compaction reads a pixel beyond the box's tiles
+    this.records.scissorTest = false;
+    renderer.setRenderTarget(this.records);
+    renderer.setClearColor(0x000000, 0);
+    renderer.clear(true, false, false);
+    this.draw(renderer, this.search, this.searchTarget.target, box, {
+      ...values, t_colour: gbuffer.colour, t_normal: gbuffer.normal,
+      u_target_size: new THREE.Vector2(this.size[0], this.size[1]),
+    });
+  }
+
   renderCompact(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, density: THREE.Texture,
                 box: Box | null): void {
     const gl = renderer.getContext() as WebGL2RenderingContext;
@@ -117,7 +152,7 @@ export class DotPasses {
       gl.clearBufferuiv(gl.COLOR, 0, EMPTY_TILE);
     }
     this.draw(renderer, this.compact, this.ping, this.tileBox(box), {
-      ...this.toneValues(density), t_colour: gbuffer.colour, t_normal: gbuffer.normal,
+      ...this.toneValues(density), t_colour: this.records.texture, t_normal: gbuffer.normal,
     });
   }
 
@@ -144,15 +179,17 @@ export class DotPasses {
     renderer.setClearColor(0xffffff, 0);
     renderer.clear(true, false, false);
     this.draw(renderer, this.fill, this.fillTarget.target, box, {
-      ...this.toneValues(density), t_colour: gbuffer.colour, t_tiles: this.result.texture,
+      ...this.toneValues(density), t_colour: this.records.texture, t_tiles: this.result.texture,
     });
   }
 
   dispose(renderer: THREE.WebGLRenderer): void {
-    for (const pass of [this.compact, this.thin, this.thinLast, this.fill]) pass.dispose();
-    if (this.fillTarget) {
-      (renderer.getContext() as WebGL2RenderingContext).deleteFramebuffer(this.fillTarget.framebuffer);
+    for (const pass of [this.search, this.compact, this.thin, this.thinLast, this.fill]) {
+      pass.dispose();
     }
-    for (const target of [this.ping, this.pong, this.picture]) target.dispose();
+    for (const made of [this.fillTarget, this.searchTarget]) {
+      if (made) (renderer.getContext() as WebGL2RenderingContext).deleteFramebuffer(made.framebuffer);
+    }
+    for (const target of [this.ping, this.pong, this.picture, this.records]) target.dispose();
   }
 }

@@ -1,5 +1,6 @@
 // passes/gbuffer.py: colour (RGBA8: paper brightness and coverage) and camera-space normal
-// (RGBA16F, the view depth in alpha, 0 on paper), written by one draw into two targets.
+// (RGBA16F, the view depth in alpha, 0 on paper, negated where no outline may start; RGBA32F
+// with ``preciseDepth``, for the round-dot search), written by one draw into two targets.
 import * as THREE from "three";
 import { sharedTarget } from "./common";
 
@@ -9,7 +10,7 @@ export class GBuffer {
   private colourFramebuffer: WebGLFramebuffer | null = null;
 
   constructor(readonly size: [number, number], options: { normals?: boolean;
-              linearColour?: boolean } = {}) {
+              linearColour?: boolean; preciseDepth?: boolean } = {}) {
     const normals = options.normals ?? true;
     this.target = new THREE.WebGLRenderTarget(size[0], size[1], {
       count: normals ? 2 : 1, depthBuffer: true, stencilBuffer: false,
@@ -22,7 +23,7 @@ export class GBuffer {
     colour.colorSpace = THREE.NoColorSpace;
     if (normals) {
       const normal = this.target.textures[1];
-      normal.type = THREE.HalfFloatType;
+      normal.type = options.preciseDepth ? THREE.FloatType : THREE.HalfFloatType;
       normal.colorSpace = THREE.NoColorSpace;
     }
   }

@@ -1,4 +1,5 @@
-// Round dots (--dots round), the scene-pass half: which dot centre, if any, this pixel holds.
+// Round dots (--dots round), the search (dots/search.glsl): which dot centre, if any, a pixel
+// holds.
 //
 // Dot centres are points of a periodic object-space set (stipple/pointset.py: one point per
 // cell of a 32^3 grid, ranked), so dots stay fixed to the object. A point becomes a dot where
@@ -72,10 +73,12 @@ void visit_cell(inout vec3 best, ivec3 cell, int level, float cell_size,
 }
 
 // The dot record of this pixel: (priority code 1..255, or 0 for none; offset code), for the
-// colour target's green and blue (lib/gbuffer.glsl). The priority code is 255 - 254 q, q the
-// rank over the threshold; the offset code holds the centre in 1/8 pixel from -0.5 to 1.5 of
-// this pixel along x (high four bits) and y.
-vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
+// records' green and blue (dots/search.glsl); ``reaches_paper``: along x and y, whether this
+// pixel's 2x2 block reaches paper (its derivatives there are those of no surface).
+// The priority code is 255 - 254 q, q the rank over the threshold; the offset code holds the
+// centre in 1/8 pixel from -0.5 to 1.5 of this pixel along x (high four bits) and y.
+vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,
+                bvec2 reaches_paper) {
     bool stippled = shade < EMPTY_SHADE && shade >= SOLID_SHADE;
     vec3 ray = u_eye.w > 0.5 ? normalize(object_pos - u_eye.xyz) : u_eye.xyz;
     // The slab is measured along the ray from the surface's tangent plane, not from this
@@ -133,9 +136,11 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth) {
     // near the threshold does not come and go as the pixels move over it. (Derivatives of
     // the share of all points, whose level does not matter, before any pixel leaves.)
     // The slope is held to a quarter of the share per pixel: a 2x2 quad that straddles an
-    // outline or the edge of the stippled tones has no meaningful slope.
+    // outline or the edge of the stippled tones has no meaningful slope; along a direction
+    // in which the quad reaches paper it has none.
     vec2 slope = clamp(vec2(dFdx(rank_share), dFdy(rank_share)),
                        vec2(-0.25 * rank_share), vec2(0.25 * rank_share));
+    slope *= vec2(not(reaches_paper));
     if (!stippled) {
         return vec2(0.0);
     }

@@ -17,33 +17,25 @@
 // The view depth comes from the normal target's alpha, one fetch per pixel (scene passes with
 // ``writes_view_depth``), or with DEPTH_FROM_TEXTURE from the depth buffer, a second fetch.
 
-uniform sampler2D t_normal;   // camera-space normal; alpha 0 on paper, else the view depth
-uniform vec2 u_target_size;   // pixels of the G-buffer
-uniform vec3 u_ndc_to_view;   // view xy = ndc xy * u_ndc_to_view.xy * (depth if .z = 1)
+uniform sampler2D t_normal;   // camera-space normal; alpha the view depth, 0 on paper and
+                              // negated where no outline may start (lib/gbuffer.glsl)
 uniform ivec2 u_reach;
 uniform float u_edge_normal;
 uniform float u_edge_depth;
 
+#include "lib/view_position.glsl"
+
 #if defined DEPTH_FROM_TEXTURE
 uniform sampler2D t_depth;         // window-space depth (comparison off)
-uniform vec4 u_depth_to_distance;  // view depth = (x + y ndc_z) / (z + w ndc_z)
 
 float view_depth(ivec2 pixel, vec4 normal) {
-    float ndc_z = texelFetch(t_depth, pixel, 0).r * 2.0 - 1.0;
-    return (u_depth_to_distance.x + u_depth_to_distance.y * ndc_z)
-         / (u_depth_to_distance.z + u_depth_to_distance.w * ndc_z);
+    return view_depth_at(texelFetch(t_depth, pixel, 0).r);
 }
 #else
 float view_depth(ivec2 pixel, vec4 normal) {
     return normal.a;
 }
 #endif
-
-// The camera-space position of a pixel's surface point at view depth ``depth``.
-vec3 view_position(ivec2 pixel, float depth) {
-    vec2 ndc_xy = (vec2(pixel) + 0.5) / u_target_size * 2.0 - 1.0;
-    return vec3(ndc_xy * u_ndc_to_view.xy * mix(1.0, depth, u_ndc_to_view.z), -depth);
-}
 
 // Written without early returns: a software rasteriser runs every branch that the pixels of
 // one SIMD group disagree on, so computing everything and selecting is the cheaper form.

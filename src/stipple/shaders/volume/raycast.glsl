@@ -478,10 +478,11 @@ void main() {
     }
     vec4 clip = u_mvp * vec4(object_pos, 1.0);
     gl_FragDepth = clamp(0.5 * clip.z / clip.w + 0.5, 0.0, 1.0);
-    // the view depth rides in the normal's alpha (0: paper to the silhouette pass); in dvr only
-    // where the ray reached half opacity, so faint haze draws no outline
+    // the view depth rides in the normal's alpha (0: paper to the silhouette pass); in dvr,
+    // negated where the ray never reached half opacity, so faint haze draws no outline but
+    // the round-dot search still finds where it lies
 #if defined DVR_MODE
-    write_gbuffer(stippled, coverage, normal, half_found ? view_depth : 0.0);
+    write_gbuffer(stippled, coverage, normal, half_found ? view_depth : -view_depth);
 #else
     write_gbuffer(stippled, coverage, normal, view_depth);
 #endif
