@@ -23,7 +23,7 @@ DENSEST_SPACING = 0.4
 
 
 def round_dots(style: Style) -> bool:
-    """Whether the scene pass leaves dot records for the round-dot passes."""
+    """Whether the round-dot passes (passes/dots.py) draw the dots, from the G-buffer."""
     return style.dots == "round" and style.tone != "plain"
 
 

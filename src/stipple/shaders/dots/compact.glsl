@@ -1,7 +1,8 @@
-// Round dots, pass 1 of 3 (passes/dots.py): the dot records the scene pass left in the colour
-// target (lib/dots.glsl) gathered into tiles, the four most needed of each tile kept, all
-// undecided for the thinning (DOTS_UNTHINNED, white noise: all kept, and no thinning runs). A record may sit in any of the pixels around its centre, so the
-// pixels one beyond the tile are read too, and a dot belongs to the tile its centre lies in.
+// Round dots, pass 2 of 4 (passes/dots.py): the dot records the search left (dots/search.glsl,
+// lib/dots.glsl) gathered into tiles, the four most needed of each tile kept, all undecided
+// for the thinning (DOTS_UNTHINNED, white noise: all kept, and no thinning runs). A record may
+// sit in any of the pixels around its centre, so the pixels one beyond the tile are read too,
+// and a dot belongs to the tile its centre lies in.
 // Drawn at tile resolution: one fragment per tile.
 
 #include "lib/fullscreen.glsl"
@@ -9,7 +10,7 @@
 #if defined FRAGMENT_SHADER
 #include "lib/dot_tiles.glsl"
 
-uniform sampler2D t_colour;  // the scene pass's colour: shade, dot record, coverage
+uniform sampler2D t_colour;  // the dot records (dots/search.glsl): shade, record, coverage
 uniform sampler2D t_normal;
 
 layout(location = 0) out uvec4 o_tile;

@@ -1,4 +1,4 @@
-// Round dots, pass 3 of 3 (passes/dots.py): the picture. Every pixel within the dot radius of a
+// Round dots, pass 4 of 4 (passes/dots.py): the picture. Every pixel within the dot radius of a
 // kept centre is inked, over the paper the shade asks for (white; three-tone's grey; solid ink
 // in the deepest shadow). Dots are discs on the page, all of one size wherever the surface lies
 // and however it is tilted. Tiles are at least a dot diameter wide (plus one pixel for an
@@ -15,7 +15,7 @@
 #if defined FRAGMENT_SHADER
 #include "lib/dot_tiles.glsl"
 
-uniform sampler2D t_colour;  // the scene pass's colour: shade, dot record, coverage
+uniform sampler2D t_colour;  // the dot records (dots/search.glsl): shade, record, coverage
 
 #if defined DOT_IDS
 uniform int u_dot_tiles_x;   // tiles across the grid, for the ids

@@ -1,12 +1,12 @@
-// Round dots, the search (passes/dots.py): which dot centre, if any, each pixel the scene drew
-// holds (lib/dots.glsl), from the G-buffer: the surface point from the view depth, the
-// camera-space normal, the shade. Run after the scene pass, once a pixel, rather than inside
-// it: a software rasteriser shades whole blocks of pixels for every triangle that touches one,
-// so on a mesh of small triangles a search made while drawing them ran several times a pixel.
-// Writes the colour target's layout with the record in green and blue (shade, priority code,
-// offset code, coverage) for the dot passes after it. Drawn at the far plane with the depth
-// test GREATER, so bare paper is skipped before it is shaded (the view depth comes from the
-// normal target, not from the depth buffer the test reads).
+// Round dots, pass 1 of 4 (passes/dots.py), the search: which dot centre, if any, each pixel
+// the scene drew holds (lib/dots.glsl), from the G-buffer: the surface point from the view
+// depth, the camera-space normal, the shade. Run after the scene pass, once a pixel, rather
+// than inside it: a software rasteriser shades whole blocks of pixels for every triangle that
+// touches one, so on a mesh of small triangles a search made while drawing them ran several
+// times a pixel. Writes the colour target's layout with the record in green and blue (shade,
+// priority code, offset code, coverage) for the dot passes after it. Drawn at the far plane
+// with the depth test GREATER, so bare paper is skipped before it is shaded (the view depth
+// comes from the normal target, not from the depth buffer the test reads).
 
 #include "lib/fullscreen.glsl"
 

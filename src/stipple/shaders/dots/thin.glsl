@@ -1,4 +1,4 @@
-// Round dots, pass 2 of 3 (passes/dots.py), run for a few rounds: screen-space thinning, a
+// Round dots, pass 3 of 4 (passes/dots.py), run for a few rounds: screen-space thinning, a
 // greedy pick in priority order. Object-fixed points are squashed together on the page where a
 // surface turns away, and a thin slab of any point set is only loosely spaced; so twice the
 // dots the tone needs are proposed, and a dot is kept when every more needed dot within the

@@ -21,7 +21,7 @@
 // Written for a software rasteriser as much as for a GPU: every pixel runs the same sequence of
 // at most SEARCH_STEPS steps along the slab, and stops once it has walked the slab (most
 // pixels need four or five cells; the steps past the walk found nothing, and skipping them
-// takes about a tenth off the scene pass on llvmpipe, with the same records).
+// takes about a tenth off the search on llvmpipe, with the same records).
 
 #include "lib/dot_tone.glsl"
 #include "lib/view_to_object.glsl"
