@@ -164,14 +164,17 @@ def test_the_page_compiles_the_shaders_python_builds(page):
 @pytest.mark.parametrize("overrides", [{}, {"tone": "three-tone", "aa": "analytic",
                                             "noise": "white", "dot_size": 4.5}])
 def test_the_page_compiles_the_round_dot_passes_python_builds(page, overrides):
-    """The scene pass's dot search and the three dot passes (passes/dots.py DotPasses: the tile
-    a dot diameter wide, plus a pixel for analytic edges), from the very sources Python uses."""
+    """The scene pass, the dot search and the three dot passes after it (passes/dots.py
+    DotPasses: the tile a dot diameter wide, plus a pixel for analytic edges), from the very
+    sources Python uses."""
     page.set_style(**overrides)
     page.wait_drawn()
     compiled = compiled_programs(page)
     style = stipple.Style(**overrides)
     assert style_defines(style)["DOTS_ROUND"]
     assert python_program("surface/surface.glsl", style_defines(style)) in compiled
+    assert python_program("dots/search.glsl", {**style_defines(style),
+                                               "FULLSCREEN_FAR": True}) in compiled
     analytic = style.aa == "analytic"
     defines = {"DOT_TILE": tile_size(float(style.dot_size), analytic),
                "TONE_THREE": style.tone == "three-tone", "DOTS_UNTHINNED": style.noise == "white"}
