@@ -17,8 +17,8 @@ class GBuffer:
         """``samples`` > 0 makes multisample targets (``--aa msaa:K``), read with texelFetch
         of a sampler2DMS; ``resolve_pass.MultisampleResolve`` turns them into a plain G-buffer.
         ``precise_depth``: the normal target in 32-bit floats, for the round-dot search, which
-        places each pixel's surface point from the view depth (to a millionth, where half
-        floats give a thousandth: a third of the thin slab the dots are taken from)."""
+        places each pixel's surface point from the view depth (half floats step by 1/2048 of
+        it: at the default framing about a third of the thin slab the dots are taken from)."""
         self.ctx = ctx
         self.size = size
         self.samples = samples
