@@ -2,14 +2,14 @@
 // (round dots, silhouettes, then the ssaa resolve), each only where the style asks for it. A
 // Pipeline is made for one style and one output size; every frame gives it the view.
 import * as THREE from "three";
-import { boxCorners, invert, multiply, transformPoint, transpose3, upper3, type Framing } from "./camera";
+import { boxCorners, multiply, transformPoint, transpose3, upper3, type Framing } from "./camera";
 import type { NoiseTextures } from "./noise";
 import type { DotTextures } from "./pointset";
 import { DotPasses, tileCapacity } from "./passes/dots";
 import { GBuffer } from "./passes/gbuffer";
-import { SilhouettePass, viewUniforms } from "./passes/silhouette";
+import { SilhouettePass } from "./passes/silhouette";
 import { SupersampleResolve } from "./passes/resolve";
-import { dotUniforms, mat3, mat4, pixelWorld, screenTexelUniforms } from "./passes/common";
+import { dotUniforms, mat3, pixelWorld, screenTexelUniforms } from "./passes/common";
 import { lengthToPixels, schema, styleDefines, StyleError, type Style } from "./schema";
 import { setUniforms } from "./shaders";
 
@@ -229,12 +229,8 @@ export class Pipeline {
       };
       const textures = dotTextures;
       stages.push(
-        ["dots_search", () => dots.renderSearch(renderer, this.gbuffer, {
-          ...dotUniforms(framing, this.renderSize, scale, tileCapacity(dots.tile), textures),
-          ...viewUniforms(framing.projection),
-          u_camera_to_object: mat4(invert(framing.modelView)),
-          u_view_to_object: mat3(transpose3(upper3(framing.modelView))),
-        }, box)],
+        ["dots_search", () => dots.renderSearch(renderer, this.gbuffer, framing,
+          dotUniforms(framing, this.renderSize, scale, tileCapacity(dots.tile), textures), box)],
         ["dots_compact", () => dots.renderCompact(renderer, this.gbuffer, density, box)],
         ["dots_thin", () => dots.renderThin(renderer, density, box)],
         ["dots_fill", () => dots.renderFill(renderer, this.gbuffer, density, box)],

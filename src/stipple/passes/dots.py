@@ -28,7 +28,6 @@ import math
 from typing import NamedTuple
 
 import moderngl
-
 import numpy as np
 
 from ..gpu import units
@@ -218,8 +217,6 @@ class DotPasses:
     def read_tiles(self):
         """The dots of the last thinning, (tiles_y, tiles_x, 4) uint32 packed as in
         shaders/lib/dot_tiles.glsl."""
-        import numpy as np
-
         raw = self.result.read()
         bordered = np.frombuffer(raw, dtype=np.uint32).reshape(
             self.tiles[1] + 2 * BORDER, self.tiles[0] + 2 * BORDER, 4)
@@ -232,8 +229,6 @@ class DotPasses:
         ``read_tiles`` gives them; 0 none), then the paper under them (1 white, 2 grey,
         3 solid ink; 0 where the scene drew nothing). Made on first use: a raster render
         never pays for it."""
-        import numpy as np
-
         if self.ids is None:
             self.ids = self.ctx.texture(self.size, 4, dtype="u4")
             self.ids.filter = (moderngl.NEAREST, moderngl.NEAREST)

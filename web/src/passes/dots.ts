@@ -6,10 +6,11 @@
 // the scene drew: a depth test GREATER against the G-buffer's depth, dots/fill.glsl). The tile
 // size is a define, so every loop has a fixed length, as in Python.
 import * as THREE from "three";
+import { invert, transpose3, upper3, type Framing } from "../camera";
 import { schema } from "../schema";
-import { makeMaterial, setUniforms } from "../shaders";
-import { Drawable, fullscreenTriangle, sharedTarget } from "./common";
-import type { Defines } from "../shaders";
+import { makeMaterial, setUniforms, type Defines } from "../shaders";
+import { Drawable, fullscreenTriangle, mat3, mat4, sharedTarget } from "./common";
+import { viewUniforms } from "./silhouette";
 import type { GBuffer } from "./gbuffer";
 
 const { DOT_BORDER, DOT_EMPTY, THIN_ROUNDS, TILE_ROOM } = schema.constants;
@@ -125,11 +126,11 @@ export class DotPasses {
     return { u_dot_diameter: this.dotPixels, t_dot_density: density };
   }
 
-  // The dot records, where the scene drew (a depth test GREATER, as the fill); ``values``: the
-  // search's uniforms for the view
-  // (common.ts dotUniforms, the camera's inverse and view constants).
-  renderSearch(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, values: Record<string, unknown>,
-               box: Box | null): void {
+  // The dot records, where the scene drew (a depth test GREATER, as the fill). The point set,
+  // the calibration and the view's uniforms of the search (common.ts dotUniforms) come from
+  // the caller in ``values``, as in Python.
+  renderSearch(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, framing: Framing,
+               values: Record<string, unknown>, box: Box | null): void {
     this.searchTarget ??= sharedTarget(renderer, this.records, gbuffer.target);
     // cleared whole: the compaction reads a pixel beyond the box's tiles
     this.records.scissorTest = false;
@@ -139,6 +140,9 @@ export class DotPasses {
     this.draw(renderer, this.search, this.searchTarget.target, box, {
       ...values, t_colour: gbuffer.colour, t_normal: gbuffer.normal,
       u_target_size: new THREE.Vector2(this.size[0], this.size[1]),
+      u_camera_to_object: mat4(invert(framing.modelView)),
+      u_view_to_object: mat3(transpose3(upper3(framing.modelView))),
+      ...viewUniforms(framing.projection),
     });
   }
 

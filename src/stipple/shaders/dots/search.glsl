@@ -36,6 +36,6 @@ void main() {
     float inside = drawn ? 1.0 : 0.0;
     bvec2 reaches_paper = notEqual(vec2(dFdx(inside), dFdy(inside)), vec2(0.0));
     vec2 record = dot_record(object_pos, surface_normal, shade, view_depth, reaches_paper);
-    o_record = vec4(colour.r, drawn ? record : vec2(0.0), colour.a);
+    o_record = vec4(colour.r, record, colour.a);
 }
 #endif
