@@ -207,9 +207,7 @@ def table(report: dict) -> str:
               "time of the Python renderer for the same frame in the same rounds "
               f"({everything['median_ms']:.1f} against {everything['python_median_ms']:.1f} ms)"
               + (": the frame is bound by the software rasteriser, not by the browser."
-                 if everything["ratio_to_python"] < 1.15 else
-                 "; the same shaders run through the browser's translation to OpenGL (ANGLE) "
-                 "and its command buffer.")]
+                 if everything["ratio_to_python"] < 1.15 else ".")]
     return "\n".join(lines)
 
 
