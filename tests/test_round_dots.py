@@ -293,6 +293,58 @@ def test_an_object_that_fills_the_frame_keeps_its_dots_along_the_frame_edges(gl,
     assert all(value >= 0.85 * middle for value in ink.values()), (middle, ink)
 
 
+@pytest.mark.parametrize("dot_size, shade, options", [
+    (3, 0.7, {}), (4, 0.8, {}), (12, 0.7, {}), (4, 0.6, {"tone": "three-tone"}),
+    (4, 0.8, {"aa": "ssaa:2"})], ids=["3px", "4px", "12px", "three-tone", "ssaa"])
+def test_a_close_up_is_the_middle_of_a_larger_picture(gl, dot_size, shade, options):
+    """Along the frame's edges a picture has the dots it would have as the middle of a larger
+    one: the dots centred just outside still reach in, and still thin the dots just inside
+    (the renderer draws a guard band beyond the frame and crops it). An orthographic view
+    widened by k pixels each side holds the same view in its middle; with the same cells of
+    the point set, the two pictures agree there pixel for pixel. (Without the guard band
+    about 6 per cent of the pixels in the strips two dots wide along the edges differ.)"""
+    from stipple.render import MeshScene, resolve
+    from stipple.camera import Camera
+
+    def draw(size, zoom, cell=None):
+        style, camera = resolve(None, Camera(size=(size, size), projection="ortho", zoom=zoom),
+                                **constant(shade, dot_size=dot_size, **options))
+        with MeshScene(stipple.load_mesh(tilted_quad(30))).renderer(style, camera) as renderer:
+            if cell is not None:
+                renderer.dot_cell = cell  # the small picture's cells, not the larger one's own
+            renderer.draw()
+            return np.asarray(renderer.read())[..., 0], renderer.dot_cell
+
+    side, k = 240, 6 * dot_size
+    small, cell = draw(side, 3.0)
+    large, _ = draw(side + 2 * k, 3.0 * side / (side + 2 * k), cell)
+    differ = small != large[k:k + side, k:k + side]
+    strips = np.zeros_like(differ)
+    width = 2 * dot_size
+    strips[:width] = strips[-width:] = strips[:, :width] = strips[:, -width:] = True
+    assert (1.0 - small / 255.0)[~strips].mean() == pytest.approx(1.0 - shade, abs=0.03)
+    assert differ[strips].mean() <= 0.002, differ[strips].mean()
+    assert differ[~strips].mean() <= 0.001
+
+
+def test_the_guard_band_keeps_the_tiles_in_place_and_fits_the_driver(gl, sphere):
+    """Whole tiles and whole 2x2 quads, three tiles at least, and no wider than the room the
+    driver's largest target leaves: a picture as wide as that is still drawn."""
+    from stipple.passes.dots import tile_size
+    from stipple.render import _size_limit, guard_pixels
+
+    for dot_pixels in (1.0, 2.5, 3.0, 4.0, 7.0, 12.0, 64.0):
+        for analytic in (False, True):
+            tile = tile_size(dot_pixels, analytic)
+            guard = guard_pixels(dot_pixels, analytic)
+            assert guard % tile == 0 and guard % 2 == 0 and 3 * tile <= guard < 3 * tile + 2 * tile
+            narrow = guard_pixels(dot_pixels, analytic, room=guard - 1)
+            assert narrow <= guard - 1 and narrow % tile == 0 and narrow % 2 == 0
+    limit = _size_limit()
+    pixels = np.asarray(stipple.render(sphere, size=(limit, 16), dot_size=4))
+    assert pixels.shape == (16, limit)
+
+
 def test_round_dots_are_deterministic(gl, sphere):
     a = np.asarray(stipple.render(sphere, size=(200, 200)))
     b = np.asarray(stipple.render(sphere, size=(200, 200)))

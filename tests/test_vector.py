@@ -221,6 +221,22 @@ def test_the_rasterised_svg_has_the_pngs_tone(style, overrides, plot_dot):
     assert blurred_difference(wrong * 255, png * 255, sigma=2.0) > 0.03
 
 
+def test_a_close_up_has_the_pngs_dots_up_to_the_page_edges():
+    """The bunny filling the page: the dots the picture shows along the edges, those centred
+    just beyond the page among them, are circles too; no circle lies wholly off the page."""
+    drawing = draw(zoom=3.0, dot_size=6.0)
+    svg, png = rasterise(drawing.svg(), SIZE), grey(drawing.image)
+    strips = np.zeros(png.shape, dtype=bool)
+    strips[:12] = strips[-12:] = strips[:, :12] = strips[:, -12:] = True
+    from scipy import ndimage
+    blurred = [ndimage.gaussian_filter(picture, 2.0) for picture in (svg, png)]
+    assert np.abs(blurred[0] - blurred[1])[strips].mean() <= 0.03
+    centres, radius = drawing.black.centres, drawing.dot_diameter / 2
+    assert (centres > -radius).all() and (centres < np.array(SIZE) + radius).all()
+    beyond = (centres < 0).any(axis=1) | (centres >= np.array(SIZE)).any(axis=1)
+    assert beyond.sum() > 10
+
+
 # -- lines ------------------------------------------------------------------------------------
 
 def test_line_paths_lie_on_the_rasters_line_pixels():

@@ -481,6 +481,22 @@ def test_the_viewer_draws_the_dots_stipple_render_draws(page, name, preset, over
         assert levels[127:129].sum() > 0.1 and levels[0] > 0.05 and levels[255] > 0.1
 
 
+@pytest.mark.parametrize("overrides", [{"dot_size": 6.0}, {"aa": "ssaa:2"}],
+                         ids=["6px", "ssaa"])
+def test_a_close_up_has_stipple_render_s_dots_along_the_frame_edges(page, overrides):
+    """The bunny filling the frame: along the edges, where the dots of the guard band beyond
+    the frame reach in and thin the dots inside (render.py guard_pixels), the page draws
+    stipple.render's dots too, pixel for pixel on llvmpipe."""
+    mesh = bunny()
+    (grey, _), (py_grey, _) = viewer_and_python(
+        page, lambda preset, **kw: stipple.render(mesh, preset, **kw), "stipple", overrides,
+        {"view": (10, 0), "zoom": 4.0})
+    strips = np.zeros(grey.shape, dtype=bool)
+    strips[:16] = strips[-16:] = strips[:, :16] = strips[:, -16:] = True
+    assert (py_grey[strips] < 128).mean() > 0.05  # the object reaches the edges
+    assert (grey != py_grey)[strips].mean() <= 0.002
+
+
 @pytest.fixture(scope="module")
 def sphere_url(tmp_path_factory):
     import trimesh

@@ -93,7 +93,7 @@ def measure_ink(kind: str, seed: int, dot_pixels: float, *, size: int | None = N
                     reference = frame(camera.replace(zoom=fill), renderer.centre,
                                       renderer.radius)
                     renderer.dot_cell = dot_cell(reference, renderer.centre, renderer.radius,
-                                                 renderer.render_size[1], renderer.dot_pixels)
+                                                 renderer.picture_size[1], renderer.dot_pixels)
                     renderer.dot_table = constant_table(float(lam))
                     renderer.draw()
                     picture = np.asarray(renderer.read())

@@ -12,6 +12,8 @@ passes.
 from __future__ import annotations
 
 import abc
+import dataclasses
+import math
 from functools import cached_property
 from typing import Any, Callable, NamedTuple, Protocol
 
@@ -24,7 +26,7 @@ from .gpu.programs import column_major, set_uniforms
 from .image import StippleImage
 from .io.mesh import MeshData, load_mesh
 from .options import length_to_pixels
-from .passes.dots import tile_capacity
+from .passes.dots import tile_capacity, tile_size
 from .passes.gbuffer import GBuffer
 from .passes.shading import (DotScale, bind_dots, round_dots, screen_texel_uniforms,
                              style_defines)
@@ -154,6 +156,34 @@ def dot_cell(framing, centre: np.ndarray, radius: float, height: int,
     return float(2.0 ** np.floor(np.log2(world * CELLS)) / CELLS)
 
 
+def guard_pixels(dot_pixels: float, analytic: bool, room: int | None = None) -> int:
+    """Round dots: the G-buffer pixels drawn beyond each edge of the picture and cropped when it
+    is read, so that the dots just outside the frame are there as they would be on a larger
+    picture: those centred there still reach into it, and they still thin the dots just
+    inside (without them the outermost rows lack the part of every disc centred outside, and
+    the rows within a thinning distance inside hold more dots than the middle). Three tiles:
+    the thinning looks two tiles around each dot, and the guard's own dots then see most of
+    their neighbours. Rounded up to whole tiles and whole 2x2 pixel quads, so the tiles and
+    the quads (whose derivatives the search takes) fall on the picture where they would
+    without it. At most ``room`` pixels, in the same steps."""
+    tile = tile_size(dot_pixels, analytic)
+    step = tile * 2 // math.gcd(tile, 2)
+    guard = -(-3 * tile // step) * step
+    if room is not None:
+        guard = min(guard, max(room, 0) // step * step)
+    return guard
+
+
+def guarded(framing, size: tuple[int, int], guard: int):
+    """``framing`` of a picture of ``size`` pixels widened by ``guard`` pixels beyond each edge:
+    the projection of the larger target that holds the same picture in its middle."""
+    if guard == 0:
+        return framing
+    widen = np.diag([size[0] / (size[0] + 2.0 * guard), size[1] / (size[1] + 2.0 * guard),
+                     1.0, 1.0])
+    return dataclasses.replace(framing, projection=widen @ framing.projection)
+
+
 def noise_scale_for(style: Style, pixels_per_unit: float, dpi: float | None) -> float:
     """Texture periods per object unit, so one texel spans ``dot_size`` pixels at the default
     framing, or ``noise_scale`` texels span the object."""
@@ -197,7 +227,8 @@ class Renderer(abc.ABC):
         self.aa_kind, self.aa_count = aa_mode(style.aa)
         self.scale = self.aa_count if self.aa_kind == "ssaa" else 1
         samples = self.aa_count if self.aa_kind == "msaa" else 0
-        self.render_size = (camera.size[0] * self.scale, camera.size[1] * self.scale)
+        # the picture in G-buffer pixels; render_size adds the round dots' guard band around it
+        self.picture_size = (camera.size[0] * self.scale, camera.size[1] * self.scale)
         if self.scale > 1:
             check_supersampled_size(camera.size, self.scale)
         if samples:
@@ -214,7 +245,7 @@ class Renderer(abc.ABC):
             # for the same object in every picture, and as set_camera moves the view the same
             # points stay (screen scaling) or every dot stays (object scaling).
             reference = frame(camera.replace(zoom=1.0), self.centre, self.radius)
-            self.dot_cell = dot_cell(reference, self.centre, self.radius, self.render_size[1],
+            self.dot_cell = dot_cell(reference, self.centre, self.radius, self.picture_size[1],
                                      dot_pixels_for(style, self.dpi) * self.scale)
         # texel dots of one size on the page (--dots texel --dot-scaling screen)
         self.screen_texels = (style.dots == "texel" and style.dot_scaling == "screen"
@@ -225,6 +256,16 @@ class Renderer(abc.ABC):
                 raise UsageError(f"--aa {style.aa} filters texel dots at one scale: give "
                                  "--dot-scaling object with it, or use --dots round")
             self.texel_pixels = dot_pixels_for(style, dpi) * self.scale
+        # the guard of the dots at the default framing, whatever the zoom, so that a viewer
+        # drawing the same style makes the same one (object-scaled dots change size with it)
+        # (a picture near the driver's largest target gets what room is left)
+        self.guard = (guard_pixels(dot_pixels_for(style, dpi) * self.scale,
+                                   self.aa_kind == "analytic",
+                                   room=(_size_limit() - max(self.picture_size)) // 2)
+                      if self.round_dots else 0)
+        self.render_size = (self.picture_size[0] + 2 * self.guard,
+                            self.picture_size[1] + 2 * self.guard)
+        self.gbuffer_framing = guarded(self.framing, self.picture_size, self.guard)
         self.gbuffer = GBuffer(self.ctx, self.render_size, samples=samples,
                                precise_depth=self.round_dots)
         self.released = False
@@ -257,6 +298,7 @@ class Renderer(abc.ABC):
                 self.__dict__.pop("dot_table", None)
         self.camera = camera
         self.framing = frame(camera, self.centre, self.radius)
+        self.gbuffer_framing = guarded(self.framing, self.picture_size, self.guard)
         self.noise_scale = noise_scale_for(self.style, self.framing.pixels_per_unit, self.dpi)
         self.__dict__.pop("_stages", None)  # the screen boxes belong to the old view
 
@@ -301,7 +343,8 @@ class Renderer(abc.ABC):
                                         self.line_pixels * self.scale,
                                         depth_from_texture=from_texture)
         if self.scale > 1:
-            ssaa = SupersampleResolve(self.ctx, self.scale, self.camera.size, style.transparent)
+            ssaa = SupersampleResolve(self.ctx, self.scale, self.camera.size, style.transparent,
+                                      offset=self.guard)
         return PostPasses(msaa, dots, silhouette, ssaa)
 
     @cached_property
@@ -328,18 +371,23 @@ class Renderer(abc.ABC):
 
     def screen_box(self, margin: int = 0, scale: int = 1) -> tuple[int, int, int, int] | None:
         """The G-buffer pixels (x, y, width, height) the object can cover, grown by ``margin``,
-        or with ``scale`` the output pixels holding them: post passes that have nothing to do
-        on bare paper are scissored to it. None where the box reaches behind the camera (then
-        the whole picture)."""
+        or with ``scale`` the output pixels holding them (the guard band left out): post
+        passes that have nothing to do on bare paper are scissored to it. None where the box
+        reaches behind the camera (then the whole picture)."""
         lo, hi = (np.asarray(v, dtype=np.float64) for v in self.object_bounds())
-        clip = box_corners(lo, hi) @ (self.framing.projection @ self.framing.model_view).T
+        framing = self.gbuffer_framing
+        clip = box_corners(lo, hi) @ (framing.projection @ framing.model_view).T
         if (clip[:, 3] <= 1e-9).any():
             return None
         ndc = clip[:, :2] / clip[:, 3:4]
+        pixels = (ndc * 0.5 + 0.5) * np.array(self.render_size, dtype=np.float64)
         size = np.array(self.render_size, dtype=np.float64)
-        pixels = (ndc * 0.5 + 0.5) * size
-        x0, y0 = np.floor((np.maximum(pixels.min(axis=0) - margin, 0)) / scale).astype(int)
-        x1, y1 = np.ceil(np.minimum(pixels.max(axis=0) + margin, size) / scale).astype(int)
+        if scale > 1:
+            pixels = (pixels - self.guard) / scale
+            margin = margin / scale
+            size = np.array(self.camera.size, dtype=np.float64)
+        x0, y0 = np.floor(np.maximum(pixels.min(axis=0) - margin, 0)).astype(int)
+        x1, y1 = np.ceil(np.minimum(pixels.max(axis=0) + margin, size)).astype(int)
         if x1 <= x0 or y1 <= y0:
             return (0, 0, 0, 0)
         return int(x0), int(y0), int(x1 - x0), int(y1 - y0)
@@ -378,7 +426,8 @@ class Renderer(abc.ABC):
                 gbuffer = dots.finished(self.gbuffer)
             box = self.screen_box(margin=sum(silhouette.reach) + 1)
             stages.append(("silhouettes",
-                           lambda box=box: silhouette.render(gbuffer, self.framing, box),
+                           lambda box=box: silhouette.render(gbuffer, self.gbuffer_framing,
+                                                             box),
                            _megapixels(box, self.render_size)))
         if ssaa is not None:
             line_margin = sum(silhouette.reach) if silhouette is not None else 0
@@ -402,16 +451,16 @@ class Renderer(abc.ABC):
             set_uniforms(program, {"u_view_to_object": column_major(view_to_object)})
             if self.screen_texels:
                 set_uniforms(program, screen_texel_uniforms(
-                    self.framing, self.render_size, self.texel_pixels))
+                    self.gbuffer_framing, self.render_size, self.texel_pixels))
         with per_sample_shading(self.ctx, self.aa_kind == "msaa"):
-            scene.render(self.gbuffer, self.framing, self.noise_scale, self.light)
+            scene.render(self.gbuffer, self.gbuffer_framing, self.noise_scale, self.light)
 
     def _search_dots(self, box) -> None:
         dots = self.post.dots
         scale = DotScale(self.dot_pixels, self.dot_cell)
-        bind_dots(self.ctx, dots.search, self.style, self.framing, self.render_size, scale,
-                  tile_capacity(dots.tile), self.dot_density_texture())
-        dots.render_search(self.gbuffer, self.framing, box)
+        bind_dots(self.ctx, dots.search, self.style, self.gbuffer_framing, self.render_size,
+                  scale, tile_capacity(dots.tile), self.dot_density_texture())
+        dots.render_search(self.gbuffer, self.gbuffer_framing, box)
 
     def report_progress(self, progress: Callable[[int, int], None] | None) -> None:
         """Have the scene pass call ``progress(done, total)`` as it draws, where it can split
@@ -441,10 +490,20 @@ class Renderer(abc.ABC):
         width, height = texture.size
         raw = texture.read(alignment=1)
         rgba = np.frombuffer(raw, dtype=np.uint8).reshape(height, width, 4)[::-1]
+        if (width, height) == self.render_size:
+            rgba = self.crop_guard(rgba)
         grey = rgba[..., 0]
         if self.style.transparent:
             return StippleImage(np.dstack([grey, rgba[..., 3]]), self.dpi)
         return StippleImage(grey, self.dpi)
+
+    def crop_guard(self, pixels: np.ndarray) -> np.ndarray:
+        """The picture's own pixels of an array of the G-buffer's (rows first): the guard band
+        (``guard_pixels``) cut off."""
+        g = self.guard
+        if g == 0:
+            return pixels
+        return pixels[g:pixels.shape[0] - g, g:pixels.shape[1] - g]
 
     def read_depth(self) -> np.ndarray:
         """The depth buffer of the last draw at the output size, H×W float32 window depth
@@ -456,6 +515,7 @@ class Renderer(abc.ABC):
         depth = (msaa.target if msaa is not None else self.gbuffer).depth
         width, height = depth.size
         values = np.frombuffer(depth.read(alignment=1), dtype=np.float32).reshape(height, width)
+        values = self.crop_guard(values)
         if self.scale > 1:
             values = values[self.scale // 2::self.scale, self.scale // 2::self.scale]
         return np.ascontiguousarray(values[::-1])

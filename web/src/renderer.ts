@@ -5,7 +5,7 @@ import * as THREE from "three";
 import { boxCorners, multiply, transformPoint, transpose3, upper3, type Framing } from "./camera";
 import type { NoiseTextures } from "./noise";
 import type { DotTextures } from "./pointset";
-import { DotPasses, tileCapacity } from "./passes/dots";
+import { DotPasses, tileCapacity, tileSize } from "./passes/dots";
 import { GBuffer } from "./passes/gbuffer";
 import { SilhouettePass } from "./passes/silhouette";
 import { SupersampleResolve } from "./passes/resolve";
@@ -110,8 +110,28 @@ export function noiseScaleFor(style: Style, pixelsPerUnit: number, dpi: number |
   return texelsPerUnit / (style.noise_res as number);
 }
 
+// render.py guard_pixels: round dots' G-buffer pixels beyond each edge of the picture, cropped
+// when it is read: three tiles, rounded up to whole tiles and whole 2x2 quads
+export function guardPixels(dotPixels: number, analytic: boolean): number {
+  const tile = tileSize(dotPixels, analytic);
+  const step = tile % 2 === 0 ? tile : 2 * tile;
+  return Math.ceil((3 * tile) / step) * step;
+}
+
+// render.py guarded: ``framing`` of a picture of ``size`` widened by ``guard`` pixels each side
+export function guarded(framing: Framing, size: [number, number], guard: number): Framing {
+  if (guard === 0) return framing;
+  const sx = size[0] / (size[0] + 2 * guard);
+  const sy = size[1] / (size[1] + 2 * guard);
+  const widen = [sx, 0, 0, 0, 0, sy, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
+  return { ...framing, projection: multiply(widen, framing.projection) };
+}
+
 export class Pipeline {
   readonly scale: number;
+  // the picture in G-buffer pixels; renderSize adds the round dots' guard band around it
+  readonly pictureSize: [number, number];
+  readonly guard: number;
   readonly renderSize: [number, number];
   readonly gbuffer: GBuffer;
   readonly silhouette: SilhouettePass | null = null;
@@ -151,30 +171,43 @@ export class Pipeline {
     }
     checkDotModes(style, dpi);
     this.scale = kind === "ssaa" ? count : 1;
-    this.renderSize = [size[0] * this.scale, size[1] * this.scale];
+    this.pictureSize = [size[0] * this.scale, size[1] * this.scale];
     this.roundDots = roundDots(style);
+    // the guard of the dots at the default framing, whatever the zoom (render.py Renderer)
+    this.guard = this.roundDots
+      ? guardPixels(dotPixelsFor(style, dpi) * this.scale, kind === "analytic") : 0;
+    this.renderSize = [this.pictureSize[0] + 2 * this.guard, this.pictureSize[1] + 2 * this.guard];
     this.linePixels = style.silhouettes ? lengthToPixels(style.line_width, dpi, "--line-width") : 0;
     this.gbuffer = new GBuffer(this.renderSize, { linearColour: this.scale > 1,
                                                   preciseDepth: this.roundDots });
     if (style.silhouettes) {
       this.silhouette = new SilhouettePass(style, this.renderSize, this.linePixels * this.scale);
     }
-    if (this.scale > 1) this.ssaa = new SupersampleResolve(this.scale, size, style.transparent as boolean);
+    if (this.scale > 1) {
+      this.ssaa = new SupersampleResolve(this.scale, size, style.transparent as boolean, this.guard);
+    }
   }
 
-  // render.py screen_box: the G-buffer pixels the object can cover, grown by ``margin``
-  // (with ``scale``, the output pixels holding them); null where the box reaches behind the eye
+  // render.py screen_box: the G-buffer pixels the object can cover (``framing``: the G-buffer's),
+  // grown by ``margin`` (with ``scale``, the output pixels holding them, the guard band left
+  // out); null where the box reaches behind the eye
   screenBox(framing: Framing, margin = 0, scale = 1): Box | null {
     const mvp = multiply(framing.projection, framing.modelView);
     const clip = boxCorners(this.bounds[0], this.bounds[1]).map((c) => transformPoint(mvp, c));
     if (clip.some((c) => c[3] <= 1e-9)) return null;
-    const [w, h] = this.renderSize;
-    const xs = clip.map((c) => (c[0] / c[3] * 0.5 + 0.5) * w);
-    const ys = clip.map((c) => (c[1] / c[3] * 0.5 + 0.5) * h);
-    const x0 = Math.floor(Math.max(Math.min(...xs) - margin, 0) / scale);
-    const y0 = Math.floor(Math.max(Math.min(...ys) - margin, 0) / scale);
-    const x1 = Math.ceil(Math.min(Math.max(...xs) + margin, w) / scale);
-    const y1 = Math.ceil(Math.min(Math.max(...ys) + margin, h) / scale);
+    let [w, h] = this.renderSize;
+    let xs = clip.map((c) => (c[0] / c[3] * 0.5 + 0.5) * w);
+    let ys = clip.map((c) => (c[1] / c[3] * 0.5 + 0.5) * h);
+    if (scale > 1) {
+      xs = xs.map((x) => (x - this.guard) / scale);
+      ys = ys.map((y) => (y - this.guard) / scale);
+      margin /= scale;
+      [w, h] = this.size;
+    }
+    const x0 = Math.floor(Math.max(Math.min(...xs) - margin, 0));
+    const y0 = Math.floor(Math.max(Math.min(...ys) - margin, 0));
+    const x1 = Math.ceil(Math.min(Math.max(...xs) + margin, w));
+    const y1 = Math.ceil(Math.min(Math.max(...ys) + margin, h));
     if (x1 <= x0 || y1 <= y0) return [0, 0, 0, 0];
     return [x0, y0, x1 - x0, y1 - y0];
   }
@@ -197,7 +230,9 @@ export class Pipeline {
 
   // The frame as (pass name, run it), in order, as render.py Renderer.passes.
   passes(renderer: THREE.WebGLRenderer, inputs: FrameInputs): [string, () => void][] {
-    const { framing, noise } = inputs;
+    const { noise } = inputs;
+    // the output picture's framing widened over the guard band: every pass draws the G-buffer's
+    const framing = guarded(inputs.framing, this.pictureSize, this.guard);
     const noiseScale = noiseScaleFor(this.style, framing.pixelsPerUnit, this.dpi);
     let dots: DotPasses | null = null;
     let dotTextures: DotTextures | null = null;
@@ -224,7 +259,7 @@ export class Pipeline {
       // object in every picture (render.py Renderer.__init__)
       const scale = {
         pixels: dots.dotPixels,
-        cell: dotCell(inputs.reference, inputs.centre, inputs.radius, this.renderSize[1],
+        cell: dotCell(inputs.reference, inputs.centre, inputs.radius, this.pictureSize[1],
                       dotPixelsFor(this.style, this.dpi) * this.scale),
       };
       const textures = dotTextures;
@@ -266,11 +301,18 @@ export class Pipeline {
     return this.gbuffer.target;
   }
 
+  // where the picture starts in the output target: the guard band's width, but for the
+  // supersampling resolve's output, which holds the picture alone
+  private get outputOrigin(): number {
+    return this.ssaa ? 0 : this.guard;
+  }
+
   // The picture as rows top to bottom: grey (or grey and alpha), as render.py read() gives it.
   read(renderer: THREE.WebGLRenderer): { width: number; height: number; rgba: Uint8Array } {
     const [width, height] = this.size;
     const raw = new Uint8Array(width * height * 4);
-    renderer.readRenderTargetPixels(this.output, 0, 0, width, height, raw, undefined, 0);
+    const origin = this.outputOrigin;
+    renderer.readRenderTargetPixels(this.output, origin, origin, width, height, raw, undefined, 0);
     const rgba = new Uint8Array(raw.length);
     for (let y = 0; y < height; y++) {
       rgba.set(raw.subarray((height - 1 - y) * width * 4, (height - y) * width * 4), y * width * 4);
@@ -287,7 +329,9 @@ export class Pipeline {
     gl.bindFramebuffer(gl.READ_FRAMEBUFFER, framebuffer);
     gl.readBuffer(gl.COLOR_ATTACHMENT0);
     gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);
-    gl.blitFramebuffer(0, 0, width, height, 0, 0, width, height, gl.COLOR_BUFFER_BIT, gl.NEAREST);
+    const origin = this.outputOrigin;
+    gl.blitFramebuffer(origin, origin, origin + width, origin + height, 0, 0, width, height,
+                       gl.COLOR_BUFFER_BIT, gl.NEAREST);
     gl.bindFramebuffer(gl.READ_FRAMEBUFFER, null);
     renderer.resetState();
   }

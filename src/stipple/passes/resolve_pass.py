@@ -21,8 +21,10 @@ from .gbuffer import GBuffer
 class SupersampleResolve:
     shader = "post/downsample.glsl"
 
-    def __init__(self, ctx, factor: int, size: tuple[int, int], transparent: bool):
-        self.ctx, self.factor, self.size = ctx, factor, size
+    def __init__(self, ctx, factor: int, size: tuple[int, int], transparent: bool,
+                 offset: int = 0):
+        """``offset``: source pixels beyond each edge of the picture it holds (a guard band)."""
+        self.ctx, self.factor, self.size, self.offset = ctx, factor, size, offset
         self.program = program(ctx, self.shader, {"SSAA_FACTOR": factor})
         self.triangle = FullscreenTriangle(ctx, self.program)
         self.output = ctx.texture(size, 4, dtype="f1")
@@ -43,7 +45,8 @@ class SupersampleResolve:
         source.repeat_x = source.repeat_y = False
         source.use(units.SOURCE)
         set_uniforms(self.program, {"t_colour": units.SOURCE,
-                                    "u_straight_alpha": self.transparent})
+                                    "u_straight_alpha": self.transparent,
+                                    "u_source_offset": float(self.offset)})
         self.triangle.render()
         ctx.scissor = None
 

@@ -100,9 +100,11 @@ def decode_dots(ids: np.ndarray, tiles: np.ndarray, tile: int) -> tuple[np.ndarr
 
 def read_dots(renderer, ids: np.ndarray) -> tuple[DotLayer, DotLayer]:
     """The visible dots, black and grey, in output pixels, y down, from the DOT_IDS target
-    ``ids`` (top row first): every dot found there, with the share of its disc that lies
-    where the scene drew (the picture shows a disc wherever the scene drew; a pixel holds
-    three ids at most, so the ids alone would undercount discs where four overlap)."""
+    ``ids`` (top row first, the guard band included): every dot found there, with the share
+    of its disc that lies where the scene drew (the picture shows a disc wherever the scene
+    drew; a pixel holds three ids at most, so the ids alone would undercount discs where four
+    overlap). Of the dots in the guard band beyond the page, those whose discs reach onto the
+    page are kept, as the picture shows them; the viewBox ends them at its edge."""
     dots = renderer.post.dots
     found = np.unique(ids[..., :3])
     found = found[found > 0]
@@ -111,10 +113,14 @@ def read_dots(renderer, ids: np.ndarray) -> tuple[DotLayer, DotLayer]:
                                 bool(dots.fill_defines["AA_ANALYTIC"]),
                                 ids[::-1, :, 3] > 0)
     visible = shown / np.maximum(whole, 1)
-    kept = visible >= MIN_VISIBLE
-    scale = renderer.scale
-    page = np.column_stack([centres[:, 0] / scale,
-                            (dots.size[1] - centres[:, 1]) / scale])
+    scale, guard = renderer.scale, renderer.guard
+    page = np.column_stack([(centres[:, 0] - guard) / scale,
+                            (dots.size[1] - guard - centres[:, 1]) / scale])
+    width, height = renderer.camera.size
+    reach = dots.dot_pixels / 2.0 / scale
+    on_page = ((page[:, 0] > -reach) & (page[:, 0] < width + reach)
+               & (page[:, 1] > -reach) & (page[:, 1] < height + reach))
+    kept = (visible >= MIN_VISIBLE) & on_page
     layers = []
     for ink in (~grey, grey):
         chosen = kept & ink
@@ -146,10 +152,11 @@ def read_line_mask(renderer) -> np.ndarray | None:
         target.clear(1.0, 1.0, 1.0, 0.0)
         gbuffer = renderer.gbuffer
         box = renderer.screen_box(margin=sum(silhouette.reach) + 1)
-        silhouette.render(Picture(mask, gbuffer.normal, gbuffer.depth), renderer.framing, box)
+        silhouette.render(Picture(mask, gbuffer.normal, gbuffer.depth), renderer.gbuffer_framing,
+                          box)
         width, height = renderer.render_size
         rgba = np.frombuffer(mask.read(alignment=1), dtype=np.uint8).reshape(height, width, 4)
-        return rgba[::-1, :, 3] > 127
+        return renderer.crop_guard(rgba[::-1, :, 3] > 127)
     finally:
         silhouette.forget_target(mask)
         target.release()
@@ -180,7 +187,7 @@ def vector_drawing(renderer) -> VectorDrawing:
     ids = dots.read_ids(renderer.gbuffer, renderer.screen_box(margin=1))[::-1]
     black, grey = read_dots(renderer, ids)
     scale = renderer.scale
-    paper = ids[..., 3]
+    paper = renderer.crop_guard(ids[..., 3])
     fills = {brightness: trace_regions(paper == code, scale)
              for code, brightness in PAPER_FILLS.items() if (paper == code).any()}
     outline = trace_regions(paper > 0, scale) if (black.clipped.any() or grey.clipped.any()) \

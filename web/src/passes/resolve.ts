@@ -10,7 +10,9 @@ export class SupersampleResolve {
   readonly output: THREE.WebGLRenderTarget;
   private readonly drawable: Drawable;
 
-  constructor(factor: number, size: [number, number], private readonly transparent: boolean) {
+  // ``offset``: source pixels beyond each edge of the picture it holds (the round dots' guard)
+  constructor(factor: number, size: [number, number], private readonly transparent: boolean,
+              private readonly offset = 0) {
     this.drawable = new Drawable(fullscreenTriangle(),
                                  makeMaterial(SupersampleResolve.shader, { SSAA_FACTOR: factor }));
     this.output = new THREE.WebGLRenderTarget(size[0], size[1], {
@@ -32,7 +34,8 @@ export class SupersampleResolve {
       renderer.setRenderTarget(this.output);
     }
     setUniforms(this.drawable.material, { t_colour: source,
-                                          u_straight_alpha: this.transparent });
+                                          u_straight_alpha: this.transparent,
+                                          u_source_offset: this.offset });
     this.drawable.render(renderer);
     this.output.scissorTest = false;
   }

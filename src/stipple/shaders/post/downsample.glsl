@@ -9,6 +9,7 @@
 #include "lib/resolve.glsl"
 
 uniform sampler2D t_colour;       // paper brightness and coverage, SSAA_FACTOR times larger
+uniform float u_source_offset;    // source pixels beyond each edge of the picture (a guard band)
 
 layout(location = 0) out vec4 o_colour;
 
@@ -25,7 +26,7 @@ float tap_weight(int i) {
 
 void main() {
     vec2 texel = 1.0 / vec2(textureSize(t_colour, 0));
-    vec2 corner = floor(gl_FragCoord.xy) * float(SSAA_FACTOR);
+    vec2 corner = floor(gl_FragCoord.xy) * float(SSAA_FACTOR) + u_source_offset;
     vec4 sum = vec4(0.0);
     for (int j = 0; j < TAPS; ++j) {
         for (int i = 0; i < TAPS; ++i) {
