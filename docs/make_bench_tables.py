@@ -257,6 +257,26 @@ def vector_table() -> str | None:
             + provenance([report]) + "\n")
 
 
+def plot_table() -> str | None:
+    report = load("plot")
+    if report is None:
+        return None
+    case = report["cases"][0]
+    lines = ["| order | pen-up travel px | cut against tile order | seconds to order and write |",
+             "| --- | --- | --- | --- |"]
+    for name, run in case["orders"].items():
+        lines.append(f"| {name} | {run['pen_up_px']:,.0f} | {run['cut']:.2f}× | "
+                     f"{run['write_s']:.1f} |")
+    lines.append(f"| the dots' minimum spanning tree (no order travels less) | "
+                 f"{case['spanning_tree_px']:,.0f} | {case['spanning_tree_cut']:.2f}× | |")
+    target = case["target"]
+    return ("\n".join(lines) + f"\n\nTarget: the pen-up travel cut at least "
+            f"{target['target']:g}× against tile order; in this run {target['cut']:.2f}× "
+            f"({'met' if target['met'] else 'missed'}), the bunny with silhouettes, "
+            f"{case['circles']:,} circles and {case['lines']} lines; vpype's pen-up length of "
+            "each written SVG over every layer.\n\n" + provenance([report]) + "\n")
+
+
 SCALE_CASES = ("scale", "scale50")
 
 
@@ -330,6 +350,7 @@ def scale_table() -> str | None:
 REGIONS = {
     "bench:animate": (ROOT / "README.md", animate_table),
     "bench:svg": (ROOT / "README.md", vector_table),
+    "bench:plot": (ROOT / "README.md", plot_table),
     "bench:scale": (ROOT / "README.md", scale_table),
     "bench:surface": (ROOT / "README.md", lambda: surface_table()),
     "bench:round-passes": (ROOT / "README.md", round_passes_table),

@@ -298,21 +298,7 @@ def pen_up(path: Path) -> tuple[float, np.ndarray]:
     return travel, centres
 
 
-def spanning_tree_length(points: np.ndarray) -> float:
-    """The length of the minimum spanning tree of ``points``: a route through all of them is a
-    spanning tree, so no order of the dots travels less (the tree's edges are Delaunay
-    edges)."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import minimum_spanning_tree
-    from scipy.spatial import Delaunay
-
-    points = np.unique(points, axis=0)
-    triangles = Delaunay(points).simplices
-    edges = np.unique(np.sort(np.vstack([triangles[:, [0, 1]], triangles[:, [1, 2]],
-                                         triangles[:, [0, 2]]]), axis=1), axis=0)
-    lengths = np.hypot(*(points[edges[:, 0]] - points[edges[:, 1]]).T)
-    graph = coo_matrix((lengths, (edges[:, 0], edges[:, 1])), shape=(len(points),) * 2)
-    return float(minimum_spanning_tree(graph).sum())
+from stipple.bench_vector import spanning_tree_length  # noqa: E402  (the bench's bound)
 
 
 def test_plot_order_cuts_the_pen_up_travel_on_the_bunny(tmp_path):
@@ -330,6 +316,23 @@ def test_plot_order_cuts_the_pen_up_travel_on_the_bunny(tmp_path):
           f"({before / bound:.2f}x below tile order, the most any order could cut)")
     assert before / after >= 2.4
     assert after <= 1.4 * bound
+
+
+def test_plot_two_opt_shortens_the_plot_order_further(tmp_path):
+    """vpype's two-opt passes over the plot order: the same dots, a shorter route, closer to
+    the spanning tree bound."""
+    drawing = draw(size=(640, 480), silhouettes=True)
+    (before, _), (greedy, dots_greedy), (two_opt, dots_two_opt) = (
+        pen_up(drawing.save(tmp_path / f"{name}.svg", **flags)) for name, flags in (
+            ("file", {}), ("plot", {"plot_order": True}), ("two-opt", {"plot_two_opt": True})))
+    assert np.array_equal(np.unique(dots_greedy.round(2), axis=0),
+                          np.unique(dots_two_opt.round(2), axis=0))
+    bound = spanning_tree_length(dots_two_opt)
+    print(f"pen-up travel: tile order {before:.0f}, plot order {greedy:.0f} "
+          f"({before / greedy:.2f}x), with two-opt {two_opt:.0f} ({before / two_opt:.2f}x); "
+          f"spanning tree {bound:.0f}")
+    assert two_opt <= 0.9 * greedy
+    assert before / two_opt >= 2.8 and two_opt <= 1.2 * bound
 
 
 def test_plot_dot_point_is_a_short_round_capped_stroke(dots_only):

@@ -17,7 +17,7 @@ import platform
 import statistics
 import time
 
-from .bench_vector import VECTOR_CASE
+from .bench_vector import PLOT_CASE, VECTOR_CASE
 from .camera import Camera, parse_size
 from .errors import StippleError, UsageError
 from .gpu.context import capabilities
@@ -616,7 +616,7 @@ def scale_targets_met(result: dict) -> dict[str, bool]:
 
 ANIMATE_CASE = "animate"
 # cases not in "all": minutes of work each
-EXTRA_CASES = (ANIMATE_CASE, VECTOR_CASE, SCALE_CASE, SCALE50_CASE)
+EXTRA_CASES = (ANIMATE_CASE, VECTOR_CASE, PLOT_CASE, SCALE_CASE, SCALE50_CASE)
 ANIMATE_FRAMES = 120
 ANIMATE_SIZES = ((800, 600), (1600, 1200))
 ANIMATE_FORMATS = ("mp4", "gif")
@@ -695,7 +695,7 @@ def bench_animate(progress: Task | None = None) -> dict:
 def run_bench(repeat: int = 15, size: str = "1600x1200",
               progress: bool | Progress | None = False,
               cases: tuple[str, ...] = CASES) -> dict:
-    from .bench_vector import bench_vector
+    from .bench_vector import bench_plot_order, bench_vector
 
     dims = parse_size(size)
     known = CASES + EXTRA_CASES
@@ -729,6 +729,8 @@ def run_bench(repeat: int = 15, size: str = "1600x1200",
                     result = bench_animate(task)
                 elif case == VECTOR_CASE:
                     result = bench_vector(dims, repeat, task)
+                elif case == PLOT_CASE:
+                    result = bench_plot_order(dims, task)
                 elif case in SCALE_SPHERES:
                     result = bench_scale(case, dims, task)
                 else:

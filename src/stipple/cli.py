@@ -239,7 +239,7 @@ def app():
     """Draw 3D meshes and volumes as stipple illustrations."""
 
 
-OUTPUT_GROUP = ("output", "dpi", "transparent", "plot_order", "plot_dot", "quiet", "help")
+OUTPUT_GROUP = ("output", "dpi", "transparent", "plot_order", "plot_two_opt", "plot_dot", "quiet", "help")
 CAMERA_GROUP = tuple(camera_fields())
 LOOK_GROUP = ("style_name",) + tuple(n for n in style_fields() if n != "transparent")
 
@@ -669,7 +669,9 @@ def styles_command():
                    "(iso and dvr), a generated 512^3 16-bit volume, or all of these; animate: "
                    "a 120-frame bunny turntable to MP4 and GIF at 800x600 and 1600x1200 with "
                    "one and two workers (--size and --repeat do not apply); svg: the bunny "
-                   "written as SVG, plot-ordered SVG and PDF against PNG; scale: a "
+                   "written as SVG, plot-ordered SVG and PDF against PNG; plot: the pen-up "
+                   "travel of --plot-order and --plot-two-opt against tile order (--repeat "
+                   "does not apply); scale: a "
                    "10.5-million-triangle mesh from arrays and a 1024x1024x512 16-bit volume, "
                    "first and later frames and peak memory (--repeat does not apply); scale50: "
                    "the mesh at 52 million triangles")

@@ -85,10 +85,10 @@ def _dot_attributes(colour: str, diameter: float, plot_dot: str) -> str:
 
 
 def svg_text(drawing: VectorDrawing, options: VectorOptions) -> str:
-    if options.plot_order:
+    if options.plot_order or options.plot_two_opt:
         from ..vector.order import plot_ordered
 
-        drawing = plot_ordered(drawing)
+        drawing = plot_ordered(drawing, two_opt=options.plot_two_opt)
     width, height = drawing.size
     page = drawing.page_size_mm()
     if page is not None:

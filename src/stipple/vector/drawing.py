@@ -125,4 +125,5 @@ def _options(options: VectorOptions | None, overrides: dict[str, Any]) -> Vector
 def raise_plot_options_need_vector(path: Path) -> None:
     from ..errors import UsageError
 
-    raise UsageError(f"--plot-order and --plot-dot apply to .svg and .pdf output, not to {path}")
+    raise UsageError(f"--plot-order, --plot-two-opt and --plot-dot apply to .svg and .pdf "
+                     f"output, not to {path}")

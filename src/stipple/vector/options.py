@@ -1,5 +1,5 @@
 """``VectorOptions``: how a vector drawing is written for a pen plotter (``--plot-order``,
-``--plot-dot``). Like ``Style`` its fields carry the CLI's help and parsers, so ``stipple
+``--plot-two-opt``, ``--plot-dot``). Like ``Style`` its fields carry the CLI's help and parsers, so ``stipple
 render`` and ``stipple volume`` build these flags from them; they apply to .svg and .pdf only.
 """
 
@@ -23,6 +23,11 @@ class VectorOptions:
         False, parse_bool,
         ".svg/.pdf: order the dots and lines of each layer to shorten the pen's travel between "
         "them (vpype's linesort), instead of the renderer's tile order", negatable=True)
+    plot_two_opt: bool = option(
+        False, parse_bool,
+        ".svg/.pdf: the plot order, then vpype's two-opt passes over it (linesort --two-opt): "
+        "a shorter route still, for minutes where the plot order alone takes seconds on a "
+        "large drawing", negatable=True)
     plot_dot: str = option(
         "circle", parse_choice(PLOT_DOTS),
         ".svg/.pdf: each dot as a filled circle of the dot's size (a plotter draws its "

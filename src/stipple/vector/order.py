@@ -1,5 +1,6 @@
 """Plot order and line clean-up through vpype's library: ``linesort`` (its greedy nearest-
-neighbour ordering, with reversal of lines) per layer for ``--plot-order``, and
+neighbour ordering, with reversal of lines) per layer for ``--plot-order``, with its two-opt
+passes for ``--plot-two-opt``, and
 ``LineCollection.merge`` to join the traced pieces of one line end to end.
 
 Coordinates stay output pixels; vpype takes plain numbers as pixels too.
@@ -22,18 +23,19 @@ def _from_lines(lines) -> tuple[np.ndarray, ...]:
     return tuple(np.column_stack([line.real, line.imag]) for line in lines)
 
 
-def _linesort(lines: list[np.ndarray], flip: bool) -> list[np.ndarray]:
+def _linesort(lines: list[np.ndarray], flip: bool, two_opt: bool = False) -> list[np.ndarray]:
     import vpype
     import vpype_cli
 
     if len(lines) < 2:
         return lines
     document = vpype.Document(vpype.LineCollection(lines))
-    document = vpype_cli.execute("linesort" + ("" if flip else " --no-flip"), document)
+    command = "linesort" + ("" if flip else " --no-flip") + (" --two-opt" if two_opt else "")
+    document = vpype_cli.execute(command, document)
     return list(document.layers[1].lines)
 
 
-def dot_order(centres: np.ndarray) -> np.ndarray:
+def dot_order(centres: np.ndarray, two_opt: bool = False) -> np.ndarray:
     """The order that vpype's linesort draws dots at ``centres`` in, as indices: each dot a
     line of zero length, so the pen's travel is from centre to centre (a circle's outline
     starts and ends at the same point of it: the same travel)."""
@@ -45,7 +47,7 @@ def dot_order(centres: np.ndarray) -> np.ndarray:
         where[point].append(index)
     for indices in where.values():
         indices.reverse()
-    sorted_lines = _linesort([np.array([p, p]) for p in points], flip=False)
+    sorted_lines = _linesort([np.array([p, p]) for p in points], flip=False, two_opt=two_opt)
     return np.array([where[complex(line[0])].pop() for line in sorted_lines], dtype=np.int64)
 
 
@@ -59,11 +61,12 @@ def merge_lines(polylines, tolerance: float) -> tuple[np.ndarray, ...]:
     return _from_lines(collection.lines)
 
 
-def plot_ordered(drawing: VectorDrawing) -> VectorDrawing:
-    """The drawing with each layer's dots and lines in vpype's plot order."""
+def plot_ordered(drawing: VectorDrawing, two_opt: bool = False) -> VectorDrawing:
+    """The drawing with each layer's dots and lines in vpype's plot order (``two_opt``: with
+    its two-opt passes after the greedy sort)."""
     layers = {}
     for name in ("black", "grey"):
         layer: DotLayer = getattr(drawing, name)
-        layers[name] = layer.take(dot_order(layer.centres))
-    lines = _from_lines(_linesort(_to_lines(drawing.lines), flip=True))
+        layers[name] = layer.take(dot_order(layer.centres, two_opt))
+    lines = _from_lines(_linesort(_to_lines(drawing.lines), flip=True, two_opt=two_opt))
     return drawing.replace(lines=lines, **layers)
