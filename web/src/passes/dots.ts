@@ -55,14 +55,15 @@ export class DotPasses {
   readonly search: Drawable;
   // the colour target's layout with each pixel's dot record (dots/search.glsl)
   private readonly records: THREE.WebGLRenderTarget;
-  private searchTarget: { target: THREE.WebGLRenderTarget; framebuffer: WebGLFramebuffer } | null = null;
   private readonly ping: THREE.WebGLRenderTarget;
   private readonly pong: THREE.WebGLRenderTarget;
   private readonly compact: Drawable;
   private readonly thin: Drawable;
   private readonly thinLast: Drawable;
   private readonly fill: Drawable;
-  private fillTarget: { target: THREE.WebGLRenderTarget; framebuffer: WebGLFramebuffer } | null = null;
+  // the records' and the picture's targets with the scene's depth (dots.py fill_target)
+  private readonly depthTargets = new Map<THREE.WebGLRenderTarget,
+    { target: THREE.WebGLRenderTarget; framebuffer: WebGLFramebuffer }>();
   private result: THREE.WebGLRenderTarget; // the tiles the fill reads: where the last round wrote
 
   constructor(readonly size: [number, number], readonly dotPixels: number,
@@ -122,6 +123,24 @@ export class DotPasses {
     target.scissorTest = false;
   }
 
+  // dots.py _draw_depth_tested: ``pass`` into ``colour`` cleared whole (the compaction reads a
+  // pixel beyond the box's tiles) to ``clear``, only where the scene drew (a depth test GREATER:
+  // a software rasteriser skips bare paper before shading it)
+  private drawDepthTested(renderer: THREE.WebGLRenderer, pass: Drawable,
+                          colour: THREE.WebGLRenderTarget, gbuffer: GBuffer, clear: number,
+                          box: Box | null, values: Record<string, unknown>): void {
+    let made = this.depthTargets.get(colour);
+    if (!made) {
+      made = sharedTarget(renderer, colour, gbuffer.target);
+      this.depthTargets.set(colour, made);
+    }
+    colour.scissorTest = false;
+    renderer.setRenderTarget(colour);
+    renderer.setClearColor(clear, 0);
+    renderer.clear(true, false, false);
+    this.draw(renderer, pass, made.target, box, values);
+  }
+
   private toneValues(density: THREE.Texture): Record<string, unknown> {
     return { u_dot_diameter: this.dotPixels, t_dot_density: density };
   }
@@ -131,13 +150,7 @@ export class DotPasses {
   // the caller in ``values``, as in Python.
   renderSearch(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, framing: Framing,
                values: Record<string, unknown>, box: Box | null): void {
-    this.searchTarget ??= sharedTarget(renderer, this.records, gbuffer.target);
-    // cleared whole: the compaction reads a pixel beyond the box's tiles
-    this.records.scissorTest = false;
-    renderer.setRenderTarget(this.records);
-    renderer.setClearColor(0x000000, 0);
-    renderer.clear(true, false, false);
-    this.draw(renderer, this.search, this.searchTarget.target, box, {
+    this.drawDepthTested(renderer, this.search, this.records, gbuffer, 0x000000, box, {
       ...values, t_colour: gbuffer.colour, t_normal: gbuffer.normal,
       u_target_size: new THREE.Vector2(this.size[0], this.size[1]),
       u_camera_to_object: mat4(invert(framing.modelView)),
@@ -177,12 +190,7 @@ export class DotPasses {
   // skip bare paper before shading it); dots end at the outline.
   renderFill(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, density: THREE.Texture,
              box: Box | null): void {
-    this.fillTarget ??= sharedTarget(renderer, this.picture, gbuffer.target);
-    this.picture.scissorTest = false;
-    renderer.setRenderTarget(this.picture);
-    renderer.setClearColor(0xffffff, 0);
-    renderer.clear(true, false, false);
-    this.draw(renderer, this.fill, this.fillTarget.target, box, {
+    this.drawDepthTested(renderer, this.fill, this.picture, gbuffer, 0xffffff, box, {
       ...this.toneValues(density), t_colour: this.records.texture, t_tiles: this.result.texture,
     });
   }
@@ -191,9 +199,9 @@ export class DotPasses {
     for (const pass of [this.search, this.compact, this.thin, this.thinLast, this.fill]) {
       pass.dispose();
     }
-    for (const made of [this.fillTarget, this.searchTarget]) {
-      if (made) (renderer.getContext() as WebGL2RenderingContext).deleteFramebuffer(made.framebuffer);
-    }
+    const gl = renderer.getContext() as WebGL2RenderingContext;
+    for (const made of this.depthTargets.values()) gl.deleteFramebuffer(made.framebuffer);
+    this.depthTargets.clear();
     for (const target of [this.ping, this.pong, this.picture, this.records]) target.dispose();
   }
 }
