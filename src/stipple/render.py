@@ -265,10 +265,15 @@ class Renderer(abc.ABC):
                       if self.round_dots else 0)
         self.render_size = (self.picture_size[0] + 2 * self.guard,
                             self.picture_size[1] + 2 * self.guard)
-        self.gbuffer_framing = guarded(self.framing, self.picture_size, self.guard)
         self.gbuffer = GBuffer(self.ctx, self.render_size, samples=samples,
                                precise_depth=self.round_dots)
         self.released = False
+
+    @property
+    def gbuffer_framing(self):
+        """The output picture's framing widened over the guard band: what every pass that
+        draws the G-buffer projects with (``framing`` stays the picture's own)."""
+        return guarded(self.framing, self.picture_size, self.guard)
 
     def _round_dot_pixels(self, camera: Camera) -> float:
         """The round dots' diameter in G-buffer pixels: ``--dot-size``, or with
@@ -298,7 +303,6 @@ class Renderer(abc.ABC):
                 self.__dict__.pop("dot_table", None)
         self.camera = camera
         self.framing = frame(camera, self.centre, self.radius)
-        self.gbuffer_framing = guarded(self.framing, self.picture_size, self.guard)
         self.noise_scale = noise_scale_for(self.style, self.framing.pixels_per_unit, self.dpi)
         self.__dict__.pop("_stages", None)  # the screen boxes belong to the old view
 
@@ -380,8 +384,8 @@ class Renderer(abc.ABC):
         if (clip[:, 3] <= 1e-9).any():
             return None
         ndc = clip[:, :2] / clip[:, 3:4]
-        pixels = (ndc * 0.5 + 0.5) * np.array(self.render_size, dtype=np.float64)
         size = np.array(self.render_size, dtype=np.float64)
+        pixels = (ndc * 0.5 + 0.5) * size
         if scale > 1:
             pixels = (pixels - self.guard) / scale
             margin = margin / scale
@@ -458,9 +462,10 @@ class Renderer(abc.ABC):
     def _search_dots(self, box) -> None:
         dots = self.post.dots
         scale = DotScale(self.dot_pixels, self.dot_cell)
-        bind_dots(self.ctx, dots.search, self.style, self.gbuffer_framing, self.render_size,
-                  scale, tile_capacity(dots.tile), self.dot_density_texture())
-        dots.render_search(self.gbuffer, self.gbuffer_framing, box)
+        framing = self.gbuffer_framing
+        bind_dots(self.ctx, dots.search, self.style, framing, self.render_size, scale,
+                  tile_capacity(dots.tile), self.dot_density_texture())
+        dots.render_search(self.gbuffer, framing, box)
 
     def report_progress(self, progress: Callable[[int, int], None] | None) -> None:
         """Have the scene pass call ``progress(done, total)`` as it draws, where it can split

@@ -1,6 +1,7 @@
 """``VectorOptions``: how a vector drawing is written for a pen plotter (``--plot-order``,
-``--plot-two-opt``, ``--plot-dot``). Like ``Style`` its fields carry the CLI's help and parsers, so ``stipple
-render`` and ``stipple volume`` build these flags from them; they apply to .svg and .pdf only.
+``--plot-two-opt``, ``--plot-dot``). Like ``Style`` its fields carry the CLI's help and
+parsers, so ``stipple render`` and ``stipple volume`` build these flags from them; they apply
+to .svg and .pdf only.
 """
 
 from __future__ import annotations
