@@ -200,15 +200,17 @@ def frames_of(mesh, cameras, **overrides):
     return pictures, depths, framings
 
 
-def test_dots_follow_a_turn_where_screen_halftones_do_not(gl, sphere):
+@pytest.mark.parametrize("view", [(20.0, 10.0), (50.0, 25.0), (110.0, -15.0), (200.0, 40.0)])
+def test_dots_follow_a_turn_where_screen_halftones_do_not(gl, sphere, view):
     """Under a 1 degree turn of an orthographic sphere, the ink of the round dots lands on ink
     after the known motion; ordered dithering and error diffusion of the same shade images,
     which are tied to the screen, score about what a fresh pattern would."""
     from stipple.camera import Camera
     from stipple.halftone import bayer, floyd_steinberg
 
-    cameras = [Camera(size=(320, 240), projection="ortho", view=(azimuth, 10.0))
-               for azimuth in (20.0, 21.0)]
+    azimuth, elevation = view
+    cameras = [Camera(size=(320, 240), projection="ortho", view=(turned, elevation))
+               for turned in (azimuth, azimuth + 1.0)]
     (a, b), (depth_a, depth_b), (framing_a, framing_b) = frames_of(sphere, cameras)
     (shade_a, shade_b), _, _ = frames_of(sphere, cameras, tone="plain")
     table = {"round dots": (a, b)}
@@ -224,8 +226,11 @@ def test_dots_follow_a_turn_where_screen_halftones_do_not(gl, sphere):
     print("\n1 degree turn, orthographic sphere: coherence (chance)")
     for name, (score, chance) in scores.items():
         print(f"  {name:16s} {score:.3f} ({chance:.3f})")
-    # measured: round dots 0.885 (chance 0.666), Bayer 0.766 (0.664), Floyd-Steinberg 0.691
-    # (0.669): the ordered dither's small cells keep some ink in place under a small motion
+    # measured at (20, 10): round dots 0.897 (chance 0.665), Bayer 0.766 (0.664),
+    # Floyd-Steinberg 0.694 (0.669): the ordered dither's small cells keep some ink in place
+    # under a small motion. Round dots over the four views: 0.866 to 0.897 (0.852 to 0.876
+    # when the thinning decided only the first dot of each tile, and centres were kept to an
+    # eighth of a pixel).
     gain = {name: score - chance for name, (score, chance) in scores.items()}
     assert scores["round dots"][0] >= 0.85
     assert gain["round dots"] >= 1.5 * gain["Bayer"], gain
@@ -236,8 +241,8 @@ def test_a_zoom_changes_the_blurred_picture_less_than_the_papers_dots(gl):
     """Zooming out from 1 to 1/8, eight pairs of frames 1 per cent apart: following the
     object, the blurred picture of the round dots (anti-aliased, as an animation draws them)
     changes less from frame to frame than that of the paper's texel dots, which the pixels
-    resample every frame. (Measured: 0.82 times; dots that come and go as the object shrinks,
-    and the thinning's choices among close candidates near outlines, make up the rest.)"""
+    resample every frame. (Measured: 0.62 times, 0.82 when the thinning decided only the first
+    dot of each tile; dots that come and go as the object shrinks make up most of the rest.)"""
     from stipple.camera import Camera
     from stipple.io.mesh import bunny
 
@@ -253,7 +258,7 @@ def test_a_zoom_changes_the_blurred_picture_less_than_the_papers_dots(gl):
             values.append(metrics.flicker(pictures, 1.5, depths=depths, framings=framings))
         flickers[name] = float(np.mean(values))
     print(f"\nzoom flicker (sigma 1.5 px, following the object): {flickers}")
-    assert flickers["round"] <= 0.9 * flickers["texel"], flickers
+    assert flickers["round"] <= 0.7 * flickers["texel"], flickers
 
 
 # -- the mesh and the volume paths, and the passes after ---------------------------------------

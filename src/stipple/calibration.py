@@ -30,7 +30,7 @@ TILTS = np.array([0.12, 0.25, 0.5, 0.75, 1.0])
 LAMBDAS = np.geomspace(0.01, 6.0, 32)
 SIZES = (2.0, 3.0, 4.0, 6.0, 9.0, 14.0)  # dot diameters measured; larger ones use the last
 ZOOMS = (1.0, 2 ** 0.25, 2 ** 0.5, 2 ** 0.75)  # an octave of scale: every level phase
-VERSION = 7  # bumped with any change to the dot passes that changes the ink they draw
+VERSION = 8  # bumped with any change to the dot passes that changes the ink they draw
 
 
 def poisson_table() -> np.ndarray:

@@ -86,8 +86,18 @@ class DotPasses:
         self.records = ctx.texture(size, 4, dtype="f1")
         for texture in (self.ping, self.pong, self.picture, self.records):
             texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self.targets = {id(t): ctx.framebuffer(color_attachments=[t])
-                        for t in (self.ping, self.pong, self.picture)}
+        self.targets = {}  # framebuffers, made once
+        # Which tiles hold a dot, as the compaction's depth (0, and 1 where none): the thinning
+        # rounds are depth-tested against it, so they shade only those (shaders/dots/compact.glsl).
+        self.tile_depth = ctx.depth_renderbuffer(bordered)
+        self.tile_depth_clear = ctx.framebuffer(depth_attachment=self.tile_depth)
+        self.compact_target = ctx.framebuffer(color_attachments=[self.ping],
+                                              depth_attachment=self.tile_depth)
+        for texture in (self.ping, self.pong):
+            target = ctx.framebuffer(color_attachments=[texture],
+                                     depth_attachment=self.tile_depth)
+            target.depth_mask = False
+            self.targets[("round", id(texture))] = target
         defines = {"DOT_TILE": self.tile, "TONE_THREE": three_tone,
                    "DOTS_UNTHINNED": not thinned}
         self.search = program(ctx, "dots/search.glsl",
@@ -114,9 +124,9 @@ class DotPasses:
         y1 = min(-(-(box[1] + box[3]) // self.tile) + 1, self.tiles[1])
         return (x0 + BORDER, y0 + BORDER, max(x1 - x0, 0), max(y1 - y0, 0))
 
-    def _draw(self, prog, target, box, values: dict, inputs: dict) -> None:
+    def _draw(self, prog, framebuffer, box, values: dict, inputs: dict) -> None:
         ctx = self.ctx
-        self.targets[id(target)].use()
+        framebuffer.use()
         ctx.scissor = box
         for name, (texture, unit) in inputs.items():
             texture.use(unit)
@@ -141,30 +151,47 @@ class DotPasses:
                 "u_target_size": tuple(float(v) for v in self.size),
                 "u_camera_to_object": column_major(np.linalg.inv(framing.model_view)),
                 "u_view_to_object": column_major(framing.model_view[:3, :3].T),
-                **view_uniforms(framing.projection)},
-            source=gbuffer.colour)
+                **view_uniforms(framing.projection)})
 
     def render_compact(self, gbuffer: GBuffer, box=None) -> None:
         ctx = self.ctx
-        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
-        # Every tile outside the box must read as empty to the passes after. Written, not
-        # cleared: moderngl clears an integer target with a float's bits (0xFFFFFFFF arrives
-        # as 0x4F800000, which reads as an undecided dot and blocks its neighbours).
+        ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+        # Every tile outside the box must read as empty to the passes after, and be marked
+        # empty. Written, not cleared: moderngl clears an integer target with a float's bits
+        # (0xFFFFFFFF arrives as 0x4F800000, which reads as an undecided dot and blocks its
+        # neighbours).
         for texture in (self.ping, self.pong):
             texture.write(self.empty_tiles)
-        self._draw(self.compact, self.ping, self.tile_box(box), self._tone_values(),
-                   {"t_colour": (self.records, units.SOURCE),
-                    "t_normal": (gbuffer.normal, units.NORMAL)})
+        ctx.scissor = None
+        self.tile_depth_clear.clear(depth=1.0)
+        # the depth test on, passing all, so that the compaction's depth is written
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "1"
+        try:
+            self._draw(self.compact, self.compact_target, self.tile_box(box),
+                       self._tone_values(), {"t_colour": (self.records, units.SOURCE),
+                                             "t_normal": (gbuffer.normal, units.NORMAL)})
+        finally:
+            ctx.depth_func = "<"
+            ctx.disable(moderngl.DEPTH_TEST)
 
     def render_thin(self, box=None) -> None:
         """The thinning rounds, ping-ponging between the two tile targets."""
+        ctx = self.ctx
         tiles = self.tile_box(box)
         source, target = self.ping, self.pong
-        for round_index in range(THIN_ROUNDS + 1 if self.thinned else 0):
-            prog = self.thin_last if round_index == THIN_ROUNDS else self.thin
-            self._draw(prog, target, tiles, self._tone_values(),
-                       {"t_tiles": (source, units.DOT_TILES)})
-            source, target = target, source
+        # only the tiles holding a dot (the compaction's depth 0; the triangle lies at 0.5)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = ">"
+        try:
+            for round_index in range(THIN_ROUNDS + 1 if self.thinned else 0):
+                prog = self.thin_last if round_index == THIN_ROUNDS else self.thin
+                self._draw(prog, self.targets[("round", id(target))], tiles,
+                           self._tone_values(), {"t_tiles": (source, units.DOT_TILES)})
+                source, target = target, source
+        finally:
+            ctx.depth_func = "<"
+            ctx.disable(moderngl.DEPTH_TEST)
         self.result = source
 
     def fill_target(self, gbuffer: GBuffer, texture=None, key: str = "fill"):
@@ -178,12 +205,11 @@ class DotPasses:
             self.targets[key] = target
         return self.targets[key]
 
-    def _draw_depth_tested(self, prog, target, gbuffer: GBuffer, box, clear, values: dict,
-                           source=None):
+    def _draw_depth_tested(self, prog, target, gbuffer: GBuffer, box, clear, values: dict):
         """``prog`` (the search, the fill or its DOT_IDS variant) into ``target``, cleared to
         ``clear``, only where the scene drew (the depth test lets a software rasteriser skip
-        bare paper before shading it), reading ``source`` (the records by default) as
-        ``t_colour``, the tiles and the calibration."""
+        bare paper before shading it), reading the scene's colour as ``t_colour``, the tiles
+        and the calibration."""
         ctx = self.ctx
         target.use()
         ctx.scissor = None
@@ -194,7 +220,7 @@ class DotPasses:
         try:
             ctx.scissor = box
             self.density.use(units.DOT_DENSITY)
-            (self.records if source is None else source).use(units.SOURCE)
+            gbuffer.colour.use(units.SOURCE)
             self.result.use(units.DOT_TILES)
             set_uniforms(prog, {"u_dot_diameter": self.dot_pixels,
                                 "t_dot_density": units.DOT_DENSITY,
@@ -242,7 +268,8 @@ class DotPasses:
             self.size[1], self.size[0], 4)
 
     def release(self) -> None:
-        for obj in (*self.triangles.values(), *self.targets.values(), self.ping, self.pong,
+        for obj in (*self.triangles.values(), *self.targets.values(), self.compact_target,
+                    self.tile_depth_clear, self.tile_depth, self.ping, self.pong,
                     self.picture, self.records):
             obj.release()
         if self.ids is not None:

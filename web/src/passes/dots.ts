@@ -2,7 +2,8 @@
 // resolution, where the scene drew: each pixel's dot record, dots/search.glsl) -> compact (tile
 // resolution: each tile's four most needed records, dots/compact.glsl) -> thin
 // (THIN_ROUNDS greedy rounds and a last one, ping-ponging between two RGBA32UI tile targets
-// with DOT_BORDER empty tiles around the grid, dots/thin.glsl) -> fill (full resolution, where
+// with DOT_BORDER empty tiles around the grid, dots/thin.glsl; only on the tiles that hold a
+// dot, which the compaction marks in a tile-resolution depth buffer) -> fill (full resolution, where
 // the scene drew: a depth test GREATER against the G-buffer's depth, dots/fill.glsl). The tile
 // size is a define, so every loop has a fixed length, as in Python.
 import * as THREE from "three";
@@ -61,6 +62,13 @@ export class DotPasses {
   private readonly thin: Drawable;
   private readonly thinLast: Drawable;
   private readonly fill: Drawable;
+  // dots.py tile_depth: which tiles hold a dot, the compaction's depth (0, and 1 where none);
+  // its colour is never drawn
+  private readonly tileMask: THREE.WebGLRenderTarget;
+  // the tile targets with the tile mask's depth, made on first use (dots.py compact_target and
+  // the rounds' targets)
+  private readonly maskedTargets = new Map<THREE.WebGLRenderTarget,
+    { target: THREE.WebGLRenderTarget; framebuffer: WebGLFramebuffer }>();
   // the records' and the picture's targets with the scene's depth (dots.py fill_target)
   private readonly depthTargets = new Map<THREE.WebGLRenderTarget,
     { target: THREE.WebGLRenderTarget; framebuffer: WebGLFramebuffer }>();
@@ -73,6 +81,11 @@ export class DotPasses {
     const bordered = [this.tiles[0] + 2 * DOT_BORDER, this.tiles[1] + 2 * DOT_BORDER];
     this.ping = tileTarget(bordered[0], bordered[1]);
     this.pong = tileTarget(bordered[0], bordered[1]);
+    this.tileMask = new THREE.WebGLRenderTarget(bordered[0], bordered[1], {
+      depthBuffer: true, stencilBuffer: false, generateMipmaps: false,
+      type: THREE.UnsignedByteType, format: THREE.RedFormat,
+      minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter,
+    });
     const filter = options.linearPicture ? THREE.LinearFilter : THREE.NearestFilter;
     this.picture = new THREE.WebGLRenderTarget(size[0], size[1], {
       depthBuffer: false, stencilBuffer: false, generateMipmaps: false,
@@ -87,16 +100,21 @@ export class DotPasses {
     this.records.texture.colorSpace = THREE.NoColorSpace;
     const defines = { DOT_TILE: this.tile, TONE_THREE: options.threeTone,
                       DOTS_UNTHINNED: !options.thinned };
-    const pass = (shader: string, extra: Record<string, boolean> = {}, depth = false) =>
+    const pass = (shader: string, extra: Record<string, boolean> = {}, depth = false,
+                  depthWrite = false) =>
       new Drawable(fullscreenTriangle(), makeMaterial(shader, { ...defines, ...extra },
-                                                      { depthTest: depth, depthWrite: false }));
+                                                      { depthTest: depth, depthWrite }));
     this.search = new Drawable(fullscreenTriangle(), makeMaterial(
       "dots/search.glsl", { ...options.searchDefines, FULLSCREEN_FAR: true },
       { depthTest: true, depthWrite: false }));
     this.search.material.depthFunc = THREE.GreaterDepth;
-    this.compact = pass("dots/compact.glsl");
-    this.thin = pass("dots/thin.glsl");
-    this.thinLast = pass("dots/thin.glsl", { THIN_LAST: true });
+    // the compaction writes the tile mask (the test passing all); the rounds are tested
+    // against it, the triangle at depth 0.5: GREATER passes where a tile holds a dot
+    this.compact = pass("dots/compact.glsl", {}, true, true);
+    this.compact.material.depthFunc = THREE.AlwaysDepth;
+    this.thin = pass("dots/thin.glsl", {}, true);
+    this.thinLast = pass("dots/thin.glsl", { THIN_LAST: true }, true);
+    for (const round of [this.thin, this.thinLast]) round.material.depthFunc = THREE.GreaterDepth;
     this.fill = pass("dots/fill.glsl", { AA_ANALYTIC: options.analytic, FULLSCREEN_FAR: true }, true);
     this.fill.material.depthFunc = THREE.GreaterDepth;
     this.result = this.ping;
@@ -141,6 +159,16 @@ export class DotPasses {
     this.draw(renderer, pass, made.target, box, values);
   }
 
+  private masked(renderer: THREE.WebGLRenderer, tiles: THREE.WebGLRenderTarget)
+      : THREE.WebGLRenderTarget {
+    let made = this.maskedTargets.get(tiles);
+    if (!made) {
+      made = sharedTarget(renderer, tiles, this.tileMask);
+      this.maskedTargets.set(tiles, made);
+    }
+    return made.target;
+  }
+
   private toneValues(density: THREE.Texture): Record<string, unknown> {
     return { u_dot_diameter: this.dotPixels, t_dot_density: density };
   }
@@ -168,7 +196,11 @@ export class DotPasses {
       renderer.setRenderTarget(target);
       gl.clearBufferuiv(gl.COLOR, 0, EMPTY_TILE);
     }
-    this.draw(renderer, this.compact, this.ping, this.tileBox(box), {
+    // and be marked empty
+    this.tileMask.scissorTest = false;
+    renderer.setRenderTarget(this.tileMask);
+    renderer.clear(false, true, false);
+    this.draw(renderer, this.compact, this.masked(renderer, this.ping), this.tileBox(box), {
       ...this.toneValues(density), t_colour: this.records.texture, t_normal: gbuffer.normal,
     });
   }
@@ -180,7 +212,8 @@ export class DotPasses {
     const rounds = this.options.thinned ? THIN_ROUNDS + 1 : 0;
     for (let round = 0; round < rounds; round++) {
       const pass = round === THIN_ROUNDS ? this.thinLast : this.thin;
-      this.draw(renderer, pass, target, tiles, { ...this.toneValues(density), t_tiles: source.texture });
+      this.draw(renderer, pass, this.masked(renderer, target), tiles,
+                { ...this.toneValues(density), t_tiles: source.texture });
       [source, target] = [target, source];
     }
     this.result = source;
@@ -191,7 +224,7 @@ export class DotPasses {
   renderFill(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, density: THREE.Texture,
              box: Box | null): void {
     this.drawDepthTested(renderer, this.fill, this.picture, gbuffer, 0xffffff, box, {
-      ...this.toneValues(density), t_colour: this.records.texture, t_tiles: this.result.texture,
+      ...this.toneValues(density), t_colour: gbuffer.colour, t_tiles: this.result.texture,
     });
   }
 
@@ -200,8 +233,13 @@ export class DotPasses {
       pass.dispose();
     }
     const gl = renderer.getContext() as WebGL2RenderingContext;
-    for (const made of this.depthTargets.values()) gl.deleteFramebuffer(made.framebuffer);
+    for (const made of [...this.depthTargets.values(), ...this.maskedTargets.values()]) {
+      gl.deleteFramebuffer(made.framebuffer);
+    }
     this.depthTargets.clear();
-    for (const target of [this.ping, this.pong, this.picture, this.records]) target.dispose();
+    this.maskedTargets.clear();
+    for (const target of [this.ping, this.pong, this.picture, this.records, this.tileMask]) {
+      target.dispose();
+    }
   }
 }

@@ -3,14 +3,17 @@
 // for the thinning (DOTS_UNTHINNED, white noise: all kept, and no thinning runs). A record may
 // sit in any of the pixels around its centre, so the pixels one beyond the tile are read too,
 // and a dot belongs to the tile its centre lies in.
-// Drawn at tile resolution: one fragment per tile.
+// Drawn at tile resolution: one fragment per tile. Its depth marks the tiles that hold a dot
+// (0) and those that hold none (1): the thinning rounds run only on the former (a depth test
+// GREATER, so a software rasteriser skips the empty tiles before shading them; empty tiles stay
+// empty in every round, so nothing else needs them).
 
 #include "lib/fullscreen.glsl"
 
 #if defined FRAGMENT_SHADER
 #include "lib/dot_tiles.glsl"
 
-uniform sampler2D t_colour;  // the dot records (dots/search.glsl): shade, record, coverage
+uniform sampler2D t_colour;  // the dot records (dots/search.glsl): shade, record
 uniform sampler2D t_normal;
 
 layout(location = 0) out uvec4 o_tile;
@@ -31,10 +34,9 @@ void main() {
         for (int x = -1; x <= DOT_TILE; ++x) {
             ivec2 pixel = origin + ivec2(x, y);
             vec4 record = texelFetch(t_colour, clamp(pixel, ivec2(0), last), 0);
-            float code = floor(record.b * 255.0 + 0.5);
-            vec2 offset = (vec2(floor(code / 16.0), mod(code, 16.0)) + 0.5) / 8.0 - 0.5;
+            vec2 offset = (floor(record.ba * 255.0 + 0.5) + 0.5) / 128.0 - 0.5;
             vec2 in_tile = vec2(pixel - origin) + offset;
-            bool mine = record.g > 0.0 && record.a > 0.0 && pixel == clamp(pixel, ivec2(0), last)
+            bool mine = record.g > 0.0 && pixel == clamp(pixel, ivec2(0), last)
                      && all(greaterThanEqual(in_tile, vec2(0.0)))
                      && all(lessThan(in_tile, vec2(TILE)));
             if (mine) {
@@ -50,5 +52,6 @@ void main() {
     }
 #endif
     o_tile = kept;
+    gl_FragDepth = kept.x == DOT_EMPTY ? 1.0 : 0.0;
 }
 #endif

@@ -15,7 +15,7 @@
 #if defined FRAGMENT_SHADER
 #include "lib/dot_tiles.glsl"
 
-uniform sampler2D t_colour;  // the dot records (dots/search.glsl): shade, record, coverage
+uniform sampler2D t_colour;  // the scene pass's colour: shade, coverage
 
 #if defined DOT_IDS
 uniform int u_dot_tiles_x;   // tiles across the grid, for the ids

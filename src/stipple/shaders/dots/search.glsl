@@ -3,8 +3,8 @@
 // depth, the camera-space normal, the shade. Run after the scene pass, once a pixel, rather
 // than inside it: a software rasteriser shades whole blocks of pixels for every triangle that
 // touches one, so on a mesh of small triangles a search made while drawing them ran several
-// times a pixel. Writes the colour target's layout with the record in green and blue (shade,
-// priority code, offset code, coverage) for the dot passes after it. Drawn at the far plane
+// times a pixel. Writes the shade (8 bits) and the record (priority code, the centre's offset
+// along x and y) for the dot passes after it; they read the coverage from the scene's colour. Drawn at the far plane
 // with the depth test GREATER, so bare paper is skipped before it is shaded (the view depth
 // comes from the normal target, not from the depth buffer the test reads).
 
@@ -35,7 +35,7 @@ void main() {
     // along the directions in which the block reaches paper its derivatives mean nothing
     float inside = drawn ? 1.0 : 0.0;
     bvec2 reaches_paper = notEqual(vec2(dFdx(inside), dFdy(inside)), vec2(0.0));
-    vec2 record = dot_record(object_pos, surface_normal, shade, view_depth, reaches_paper);
-    o_record = vec4(colour.r, record, colour.a);
+    vec3 record = dot_record(object_pos, surface_normal, shade, view_depth, reaches_paper);
+    o_record = vec4(colour.r, record);
 }
 #endif

@@ -67,17 +67,20 @@ void visit_cell(inout vec3 best, ivec3 cell, int level, float cell_size,
     float priority = texel.w / share;
     bool take = near && texel.w < share && priority < best.x
              && abs(dot(lattice - surface, plane.xyz)) <= plane.w;
-    // the centre, quantised to 1/8 pixel, as the same code from whichever pixel finds it
-    vec2 code = floor((local + 0.5) * 8.0);
+    // the centre, quantised to 1/128 pixel, as the same code from whichever pixel finds it:
+    // fine enough that, as the object moves, the distance between two dots changes about as
+    // smoothly as their true centres do (1/8 pixel steps put pairs near the thinning distance
+    // in and out of reach several times as often)
+    vec2 code = min(floor((local + 0.5) * 128.0), vec2(255.0));
     best = take ? vec3(priority, code) : best;
 }
 
-// The dot record of this pixel: (priority code 1..255, or 0 for none; offset code), for the
-// records' green and blue (dots/search.glsl); ``reaches_paper``: along x and y, whether this
+// The dot record of this pixel: (priority code 1..255, or 0 for none; offset x, offset y), for
+// the records' green, blue and alpha (dots/search.glsl); ``reaches_paper``: along x and y, whether this
 // pixel's 2x2 block reaches paper (its derivatives there are those of no surface).
-// The priority code is 255 - 254 q, q the rank over the threshold; the offset code holds the
-// centre in 1/8 pixel from -0.5 to 1.5 of this pixel along x (high four bits) and y.
-vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,
+// The priority code is 255 - 254 q, q the rank over the threshold; the offsets hold the
+// centre in 1/128 pixel from -0.5 to 1.5 of this pixel along x and y, codes 0..255.
+vec3 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,
                 bvec2 reaches_paper) {
     bool stippled = shade < EMPTY_SHADE && shade >= SOLID_SHADE;
     vec3 ray = u_eye.w > 0.5 ? normalize(object_pos - u_eye.xyz) : u_eye.xyz;
@@ -142,7 +145,7 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,
                        vec2(-0.25 * rank_share), vec2(0.25 * rank_share));
     slope *= vec2(not(reaches_paper));
     if (!stippled) {
-        return vec2(0.0);
+        return vec3(0.0);
     }
     float level_points = float(1 << (3 * level));
     vec3 share_field = vec3(rank_share, slope) * level_points;  // of the level's points
@@ -187,7 +190,7 @@ vec2 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,
         t_next += axis * t_delta;
     }
     if (best.x > 1.0) {
-        return vec2(0.0);
+        return vec3(0.0);
     }
-    return vec2(255.0 - floor(best.x * 254.0 + 0.5), best.y * 16.0 + best.z) / 255.0;
+    return vec3(255.0 - floor(best.x * 254.0 + 0.5), best.y, best.z) / 255.0;
 }
