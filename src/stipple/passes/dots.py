@@ -7,11 +7,13 @@ it drew. Four passes at the screen's scale follow:
    each point of the object-space set chosen for the tone, that point's position and priority
    (shaders/dots/search.glsl, shaders/lib/dots.glsl), in a target of dot records;
 1. ``compact`` (tile resolution): the records of each tile of ``tile`` × ``tile`` pixels,
-   the four most needed kept, packed and sorted (shaders/lib/dot_tiles.glsl);
-2. ``thin`` (tile resolution, ``THIN_ROUNDS`` greedy rounds and a last one): a pick in priority
-   order among the twice as many dots proposed as the tone needs: a dot is kept where every
-   more needed dot within its thinning distance is dropped. This evens the spacing out and
-   undoes the squashing of object-fixed points on surfaces seen at a slant;
+   the four most needed kept, packed and sorted (shaders/lib/dot_tiles.glsl), and the tiles
+   that hold any marked in a tile-resolution depth buffer;
+2. ``thin`` (tile resolution, ``THIN_ROUNDS`` greedy rounds and a last one, only on the marked
+   tiles): a pick in priority order among the twice as many dots proposed as the tone needs:
+   a dot is kept where every more needed dot within its thinning distance is dropped. This
+   evens the spacing out and undoes the squashing of object-fixed points on surfaces seen at
+   a slant;
 3. ``fill`` (full resolution, where the scene drew): the picture: each pixel within the radius
    of a kept centre is ink, the rest the paper the shade asks for.
 
