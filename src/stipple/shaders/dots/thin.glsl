@@ -26,16 +26,16 @@
 #include "lib/dot_tiles.glsl"
 
 // Slots decided greedily: the first three of the four (one uvec3 of a tile, so the greedy
-// rounds compare a dot with three dots at once, in vector operations and without indexing
-// a vector by a variable, which a WebGL translator turns into a function call per read).
-// The first dot alone is about half the cost, but lets a tile's second dot be settled by the
-// last round's rule, which changes as the tiles cut the dots differently: 0.82 of the ink
-// stays on ink under a 1 degree turn with one slot, 0.85 with three, and the fourth adds
-// 0.002 at a third more cost (the docs/quality.md scene).
+// rounds compare a dot with three dots at once in vector operations, with no arrays and no
+// vector indexed by a variable). The first dot alone costs about two thirds as much (the
+// bunny at 1600 x 1200 on llvmpipe), but lets a tile's second dot be settled by the last
+// round's rule, which changes as the tiles cut the dots differently: 0.82 of the ink
+// stays on ink under a 1 degree turn with one slot, 0.85 with three (the docs/quality.md
+// scene, centres to 1/8 pixel), and the fourth adds 0.002 at about a third more cost.
 
 layout(location = 0) out uvec4 o_tile;
 
-// Three packed dots of tile ``tile`` (dots/../lib/dot_tiles.glsl), unpacked side by side.
+// Three packed dots of tile ``tile`` (lib/dot_tiles.glsl), unpacked side by side.
 struct Three {
     vec3 x, y;      // centres, pixels of the target
     vec3 reach;     // thinning distances, pixels
