@@ -108,7 +108,10 @@ def test_the_tone_holds_on_a_sphere(gl, sphere, shade, options):
 
 @pytest.mark.parametrize("dot_size", [2, 3, 6, 12])
 def test_the_tone_holds_at_every_dot_size(gl, sphere, dot_size):
-    for shade in (0.2, 0.8):
+    """Also towards the outline of the perspective view, where the surface's tilt to its own
+    rays (which the calibration is measured at) is less than its tilt to the optical axis:
+    taking the latter left 12 px dots at I = 0.5 0.022 short of the tone."""
+    for shade in (0.2, 0.5, 0.8):
         brightness, mask = picture(sphere, 480, **constant(shade, dot_size=dot_size))
         region = interior(mask, dot_size + 4)
         assert abs(brightness[region].mean() - shade) <= 0.02, (dot_size, shade)

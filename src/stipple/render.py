@@ -418,7 +418,8 @@ class Renderer(abc.ABC):
             stages += [
                 ("dots_search", lambda box=box: self._search_dots(box),
                  _megapixels(box, self.render_size)),
-                ("dots_compact", lambda box=box: dots.render_compact(self.gbuffer, box),
+                ("dots_compact",
+                 lambda box=box: dots.render_compact(self.gbuffer, self.gbuffer_framing, box),
                  tile_megapixels),
                 ("dots_thin", lambda box=box: dots.render_thin(box), tile_megapixels),
                 ("dots_fill", lambda box=box: dots.render_fill(self.gbuffer, box),

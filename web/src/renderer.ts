@@ -266,7 +266,7 @@ export class Pipeline {
       stages.push(
         ["dots_search", () => dots.renderSearch(renderer, this.gbuffer, framing,
           dotUniforms(framing, this.renderSize, scale, tileCapacity(dots.tile), textures), box)],
-        ["dots_compact", () => dots.renderCompact(renderer, this.gbuffer, density, box)],
+        ["dots_compact", () => dots.renderCompact(renderer, this.gbuffer, framing, density, box)],
         ["dots_thin", () => dots.renderThin(renderer, density, box)],
         ["dots_fill", () => dots.renderFill(renderer, this.gbuffer, density, box)],
       );

@@ -155,7 +155,9 @@ class DotPasses:
                 "u_view_to_object": column_major(framing.model_view[:3, :3].T),
                 **view_uniforms(framing.projection)})
 
-    def render_compact(self, gbuffer: GBuffer, box=None) -> None:
+    def render_compact(self, gbuffer: GBuffer, framing, box=None) -> None:
+        """Each tile's dots from the search's records; ``framing`` the search's, for each
+        tile's ray."""
         ctx = self.ctx
         ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
         # Every tile outside the box must read as empty to the passes after, and be marked
@@ -171,8 +173,11 @@ class DotPasses:
         ctx.depth_func = "1"
         try:
             self._draw(self.compact, self.compact_target, self.tile_box(box),
-                       self._tone_values(), {"t_colour": (self.records, units.SOURCE),
-                                             "t_normal": (gbuffer.normal, units.NORMAL)})
+                       {**self._tone_values(),
+                        "u_target_size": tuple(float(v) for v in self.size),
+                        **view_uniforms(framing.projection)},
+                       {"t_colour": (self.records, units.SOURCE),
+                        "t_normal": (gbuffer.normal, units.NORMAL)})
         finally:
             ctx.depth_func = "<"
             ctx.disable(moderngl.DEPTH_TEST)

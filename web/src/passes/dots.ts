@@ -187,8 +187,9 @@ export class DotPasses {
     });
   }
 
-  renderCompact(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, density: THREE.Texture,
-                box: Box | null): void {
+  // each tile's dots from the search's records; ``framing`` the search's, for each tile's ray
+  renderCompact(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, framing: Framing,
+                density: THREE.Texture, box: Box | null): void {
     const gl = renderer.getContext() as WebGL2RenderingContext;
     for (const target of [this.ping, this.pong]) {
       // every tile outside the box must read as empty to the passes after
@@ -202,6 +203,8 @@ export class DotPasses {
     renderer.clear(false, true, false);
     this.draw(renderer, this.compact, this.masked(renderer, this.ping), this.tileBox(box), {
       ...this.toneValues(density), t_colour: this.records.texture, t_normal: gbuffer.normal,
+      u_target_size: new THREE.Vector2(this.size[0], this.size[1]),
+      ...viewUniforms(framing.projection),
     });
   }
 

@@ -12,6 +12,7 @@
 
 #if defined FRAGMENT_SHADER
 #include "lib/dot_tiles.glsl"
+#include "lib/view_position.glsl"
 
 uniform sampler2D t_colour;  // the dot records (dots/search.glsl): shade, record
 uniform sampler2D t_normal;
@@ -25,9 +26,15 @@ void main() {
     // the thinning distance from the tone at the tile's middle: the spacing the tone wants
     // (read once a tile: per dot it costs a software rasteriser two fetches a pixel read, and
     // changes no more under motion)
+    // at the tilt to the middle's own ray, as the search takes it (lib/dots.glsl)
     ivec2 middle = min(origin + DOT_TILE / 2, last);
-    float wanted = dots_wanted(texelFetch(t_colour, middle, 0).r,
-                               abs(texelFetch(t_normal, middle, 0).z));
+    vec4 normal = texelFetch(t_normal, middle, 0);
+    bool perspective = u_ndc_to_view.z > 0.5;
+    vec3 ray = perspective ? normalize(view_position(middle, max(abs(normal.a), 1.0e-6)))
+                           : vec3(0.0, 0.0, -1.0);
+    float tilt = abs(dot(ray, normal.xyz)) * inversesqrt(max(dot(normal.xyz, normal.xyz),
+                                                             1.0e-12));
+    float wanted = dots_wanted(texelFetch(t_colour, middle, 0).r, tilt);
     float thinning = thinning_distance(wanted) / u_dot_diameter;
     uvec4 kept = uvec4(DOT_EMPTY);
     for (int y = -1; y <= DOT_TILE; ++y) {

@@ -90,10 +90,13 @@ vec3 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,
     // a point near the slab's face does not come and go as the pixels move over the surface.
     // (distance along the ray = distance to the plane / |cos| of the ray to the normal.)
     vec3 object_normal = normalize(u_view_to_object * normal);
-    vec4 plane = vec4(object_normal, max(abs(dot(ray, object_normal)), MIN_FACING));
-    // the tilt to the optical axis stands in for the tilt to this pixel's ray (within a few
-    // per cent at the field of view of a drawing), a normalisation cheaper
-    float wanted = dots_wanted(shade, abs(normal.z));
+    float tilt = abs(dot(ray, object_normal));  // |n . ray|
+    vec4 plane = vec4(object_normal, max(tilt, MIN_FACING));
+    // The tone's dots at the tilt to this pixel's own ray, which is what squashes the points
+    // on the page and what the calibration's orthographic quads are measured at. (The tilt to
+    // the optical axis, |normal.z|, overstates it towards the outline of a perspective view:
+    // a sphere drawn at 12 px had up to 0.02 too little ink from it.)
+    float wanted = dots_wanted(shade, tilt);
     // Propose more dots than wanted for the thinning to pick from (dots/thin.glsl), as far as
     // the tiles have room: never fewer as the tone darkens (more proposals, a shorter thinning
     // distance), so the ink rises with the dots wanted and the calibration can invert it.
