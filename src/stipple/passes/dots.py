@@ -137,6 +137,11 @@ class DotPasses:
         self.triangles[id(prog)].render()
         ctx.scissor = None
 
+    def _pixel_values(self, framing) -> dict:
+        """What shaders/lib/view_position.glsl needs to place a pixel's surface point and ray."""
+        return {"u_target_size": tuple(float(v) for v in self.size),
+                **view_uniforms(framing.projection)}
+
     def _tone_values(self) -> dict:
         self.density.use(units.DOT_DENSITY)
         return {"u_dot_diameter": self.dot_pixels, "t_dot_density": units.DOT_DENSITY}
@@ -150,10 +155,9 @@ class DotPasses:
             self.search, self.fill_target(gbuffer, self.records, "search"), gbuffer, box,
             (0.0, 0.0, 0.0, 0.0), {
                 "t_normal": units.NORMAL,
-                "u_target_size": tuple(float(v) for v in self.size),
                 "u_camera_to_object": column_major(np.linalg.inv(framing.model_view)),
                 "u_view_to_object": column_major(framing.model_view[:3, :3].T),
-                **view_uniforms(framing.projection)})
+                **self._pixel_values(framing)})
 
     def render_compact(self, gbuffer: GBuffer, framing, box=None) -> None:
         """Each tile's dots from the search's records; ``framing`` the search's, for each
@@ -173,9 +177,7 @@ class DotPasses:
         ctx.depth_func = "1"
         try:
             self._draw(self.compact, self.compact_target, self.tile_box(box),
-                       {**self._tone_values(),
-                        "u_target_size": tuple(float(v) for v in self.size),
-                        **view_uniforms(framing.projection)},
+                       {**self._tone_values(), **self._pixel_values(framing)},
                        {"t_colour": (self.records, units.SOURCE),
                         "t_normal": (gbuffer.normal, units.NORMAL)})
         finally:

@@ -3,9 +3,9 @@
 // resolution: each tile's four most needed records, dots/compact.glsl) -> thin
 // (THIN_ROUNDS greedy rounds and a last one, ping-ponging between two RGBA32UI tile targets
 // with DOT_BORDER empty tiles around the grid, dots/thin.glsl; only on the tiles that hold a
-// dot, which the compaction marks in a tile-resolution depth buffer) -> fill (full resolution, where
-// the scene drew: a depth test GREATER against the G-buffer's depth, dots/fill.glsl). The tile
-// size is a define, so every loop has a fixed length, as in Python.
+// dot, which the compaction marks in a tile-resolution depth buffer) -> fill (full
+// resolution, where the scene drew: a depth test GREATER against the G-buffer's depth,
+// dots/fill.glsl). The tile size is a define, so every loop has a fixed length, as in Python.
 import * as THREE from "three";
 import { invert, transpose3, upper3, type Framing } from "../camera";
 import { schema } from "../schema";
@@ -114,7 +114,9 @@ export class DotPasses {
     this.compact.material.depthFunc = THREE.AlwaysDepth;
     this.thin = pass("dots/thin.glsl", {}, true);
     this.thinLast = pass("dots/thin.glsl", { THIN_LAST: true }, true);
-    for (const round of [this.thin, this.thinLast]) round.material.depthFunc = THREE.GreaterDepth;
+    for (const round of [this.thin, this.thinLast]) {
+      round.material.depthFunc = THREE.GreaterDepth;
+    }
     this.fill = pass("dots/fill.glsl", { AA_ANALYTIC: options.analytic, FULLSCREEN_FAR: true }, true);
     this.fill.material.depthFunc = THREE.GreaterDepth;
     this.result = this.ping;
@@ -169,6 +171,12 @@ export class DotPasses {
     return made.target;
   }
 
+  // dots.py _pixel_values: what lib/view_position.glsl needs to place a pixel's point and ray
+  private pixelValues(framing: Framing): Record<string, unknown> {
+    return { u_target_size: new THREE.Vector2(this.size[0], this.size[1]),
+             ...viewUniforms(framing.projection) };
+  }
+
   private toneValues(density: THREE.Texture): Record<string, unknown> {
     return { u_dot_diameter: this.dotPixels, t_dot_density: density };
   }
@@ -180,10 +188,9 @@ export class DotPasses {
                values: Record<string, unknown>, box: Box | null): void {
     this.drawDepthTested(renderer, this.search, this.records, gbuffer, 0x000000, box, {
       ...values, t_colour: gbuffer.colour, t_normal: gbuffer.normal,
-      u_target_size: new THREE.Vector2(this.size[0], this.size[1]),
       u_camera_to_object: mat4(invert(framing.modelView)),
       u_view_to_object: mat3(transpose3(upper3(framing.modelView))),
-      ...viewUniforms(framing.projection),
+      ...this.pixelValues(framing),
     });
   }
 
@@ -203,8 +210,7 @@ export class DotPasses {
     renderer.clear(false, true, false);
     this.draw(renderer, this.compact, this.masked(renderer, this.ping), this.tileBox(box), {
       ...this.toneValues(density), t_colour: this.records.texture, t_normal: gbuffer.normal,
-      u_target_size: new THREE.Vector2(this.size[0], this.size[1]),
-      ...viewUniforms(framing.projection),
+      ...this.pixelValues(framing),
     });
   }
 

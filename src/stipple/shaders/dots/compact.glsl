@@ -23,17 +23,14 @@ void main() {
     ivec2 tile = this_tile();
     ivec2 origin = tile * DOT_TILE;
     ivec2 last = textureSize(t_colour, 0) - 1;
-    // the thinning distance from the tone at the tile's middle: the spacing the tone wants
-    // (read once a tile: per dot it costs a software rasteriser two fetches a pixel read, and
-    // changes no more under motion)
-    // at the tilt to the middle's own ray, as the search takes it (lib/dots.glsl)
+    // the thinning distance from the tone at the tile's middle, at the tilt to the middle's
+    // own ray as the search takes it (lib/dots.glsl): the spacing the tone wants (read once a
+    // tile: per dot it costs a software rasteriser two fetches a pixel read, and changes no
+    // more under motion)
     ivec2 middle = min(origin + DOT_TILE / 2, last);
     vec4 normal = texelFetch(t_normal, middle, 0);
-    bool perspective = u_ndc_to_view.z > 0.5;
-    vec3 ray = perspective ? normalize(view_position(middle, max(abs(normal.a), 1.0e-6)))
-                           : vec3(0.0, 0.0, -1.0);
-    float tilt = abs(dot(ray, normal.xyz)) * inversesqrt(max(dot(normal.xyz, normal.xyz),
-                                                             1.0e-12));
+    float tilt = abs(dot(view_ray(middle, abs(normal.a)), normal.xyz))
+               * inversesqrt(max(dot(normal.xyz, normal.xyz), 1.0e-12));
     float wanted = dots_wanted(texelFetch(t_colour, middle, 0).r, tilt);
     float thinning = thinning_distance(wanted) / u_dot_diameter;
     uvec4 kept = uvec4(DOT_EMPTY);

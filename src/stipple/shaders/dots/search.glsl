@@ -4,9 +4,10 @@
 // than inside it: a software rasteriser shades whole blocks of pixels for every triangle that
 // touches one, so on a mesh of small triangles a search made while drawing them ran several
 // times a pixel. Writes the shade (8 bits) and the record (priority code, the centre's offset
-// along x and y) for the dot passes after it; they read the coverage from the scene's colour. Drawn at the far plane
-// with the depth test GREATER, so bare paper is skipped before it is shaded (the view depth
-// comes from the normal target, not from the depth buffer the test reads).
+// along x and y) for the dot passes after it; they read the coverage from the scene's
+// colour. Drawn at the far plane with the depth test GREATER, so bare paper is skipped before
+// it is shaded (the view depth comes from the normal target, not from the depth buffer the
+// test reads).
 
 #include "lib/fullscreen.glsl"
 

@@ -76,8 +76,9 @@ void visit_cell(inout vec3 best, ivec3 cell, int level, float cell_size,
 }
 
 // The dot record of this pixel: (priority code 1..255, or 0 for none; offset x, offset y), for
-// the records' green, blue and alpha (dots/search.glsl); ``reaches_paper``: along x and y, whether this
-// pixel's 2x2 block reaches paper (its derivatives there are those of no surface).
+// the records' green, blue and alpha (dots/search.glsl); ``reaches_paper``: along x and y,
+// whether this pixel's 2x2 block reaches paper (its derivatives there are those of no
+// surface).
 // The priority code is 255 - 254 q, q the rank over the threshold; the offsets hold the
 // centre in 1/128 pixel from -0.5 to 1.5 of this pixel along x and y, codes 0..255.
 vec3 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,

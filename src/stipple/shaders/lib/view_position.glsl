@@ -18,3 +18,10 @@ vec3 view_position(ivec2 pixel, float depth) {
     vec2 ndc_xy = (vec2(pixel) + 0.5) / u_target_size * 2.0 - 1.0;
     return vec3(ndc_xy * u_ndc_to_view.xy * mix(1.0, depth, u_ndc_to_view.z), -depth);
 }
+
+// The unit camera-space direction of a pixel's ray (from the eye through it, or the view
+// direction of an orthographic camera), given its view depth.
+vec3 view_ray(ivec2 pixel, float depth) {
+    return u_ndc_to_view.z > 0.5 ? normalize(view_position(pixel, max(depth, 1.0e-6)))
+                                 : vec3(0.0, 0.0, -1.0);
+}
