@@ -264,6 +264,70 @@ def test_a_zoom_changes_the_blurred_picture_less_than_the_papers_dots(gl):
     assert flickers["round"] <= 0.7 * flickers["texel"], flickers
 
 
+@pytest.mark.parametrize("dot_size", [4, 12])
+def test_the_tone_holds_in_close_ups(gl, dot_size):
+    """Closer than the point set's cells are sized for (render.py ZOOM_IN_ROOM), the search
+    blends in copies of the set at 1/2, 1/4, ... of its scale (lib/dots.glsl); the zooms fall
+    at several phases of that blend. (A thicker slab made up for the missing points before:
+    up to 0.1 too much ink at zoom 5 to 7, and from zoom 11 on far too little, 0.57 short at
+    zoom 16 and I = 0.2 with 4 px dots. Now the largest error is 0.023; at zoom 1 to 2 the
+    same quads measure up to 0.024: they hold few dots.)"""
+    for zoom in (3.0, 5.0, 7.0, 11.0, 16.0, 24.0):
+        for shade in (0.2, 0.5, 0.8):
+            brightness, mask = picture(tilted_quad(30), 400,
+                                       **constant(shade, dot_size=dot_size, zoom=zoom,
+                                                  projection="ortho"))
+            region = interior(mask, dot_size + 4)
+            assert abs(brightness[region].mean() - shade) <= 0.03, (zoom, shade)
+
+
+def test_only_close_ups_run_the_search_that_blends_in_finer_copies(gl, monkeypatch):
+    """The search's close-up variant (DOT_FINER_COPIES) runs only where some pixel may be that
+    close (render.py close_up), as its second walk costs llvmpipe a third of the search in
+    every view; wherever no pixel is, it must draw exactly the plain search's dots, or a zoom
+    that switches from one to the other would change them."""
+    import importlib
+
+    from stipple.camera import Camera
+    from stipple.io.mesh import bunny
+    from stipple.render import MeshScene, resolve
+
+    render_module = importlib.import_module("stipple.render")  # stipple.render is a function
+
+    def close_up_and_picture(zoom):
+        style, camera = resolve(None, Camera(size=(320, 240), zoom=zoom))
+        with MeshScene(bunny()).renderer(style, camera) as renderer:
+            renderer.draw()
+            needed = render_module.close_up(renderer.gbuffer_framing, renderer.centre,
+                                            renderer.radius, renderer.render_size[1],
+                                            renderer.dot_pixels, renderer.dot_cell)
+            return needed, np.asarray(renderer.read())
+
+    assert close_up_and_picture(4.0)[0]
+    plain_needed, plain = close_up_and_picture(1.5)
+    assert not plain_needed
+    monkeypatch.setattr(render_module, "close_up", lambda *args: True)
+    _, forced = close_up_and_picture(1.5)
+    assert np.array_equal(plain, forced)
+
+
+def test_close_ups_blend_the_finer_copy_in_without_a_pop(gl):
+    """Over an octave of zooming in, 3 per cent a frame, the dots of the coarser copy leave and
+    those of the finer one arrive in rank order: no frame changes the blurred picture much
+    more than the others (measured: the largest change 1.18 times the median; switching from
+    one copy to the next at the octave's middle gives 3.2 times there)."""
+    from stipple.camera import Camera
+
+    cameras = [Camera(size=(240, 240), projection="ortho", zoom=3.0 * 1.03 ** k)
+               for k in range(25)]
+    pictures, depths, framings = frames_of(tilted_quad(30), cameras, ambient=0.6,
+                                           diffuse=0.0, aa="analytic", dot_size=4)
+    changes = np.array([metrics.flicker(pictures[k:k + 2], 1.5, depths=depths[k:k + 2],
+                                        framings=framings[k:k + 2])
+                        for k in range(len(pictures) - 1)])
+    assert changes.max() <= 1.6 * np.median(changes), changes
+
+
 # -- the mesh and the volume paths, and the passes after ---------------------------------------
 
 def test_volumes_get_round_dots_in_iso_and_dvr(gl):

@@ -462,14 +462,15 @@ def viewer_and_python(page: ViewerPage, render, preset: str, overrides: dict, ca
     ("ssaa", "stipple", {"aa": "ssaa:2", "silhouettes": True}, {"view": (15, 5)}),
     ("large-ortho", "stipple", {"dot_size": 6.0}, {"view": (10, 0), "projection": "ortho"}),
     ("near", "stipple", {}, {"view": (-20, 10), "zoom": 2.5}),
+    ("close-up", "stipple", {}, {"view": (10, 0), "zoom": 6.0}),
     ("object-scaled", "stipple", {"dot_scaling": "object", "dot_size": 2.0}, {"zoom": 1.6}),
     ("paper-texels", "paper", {}, {"view": (0, 0)}),
     ("screen-texels", "stipple", {"dots": "texel"}, {"view": (20, 0), "zoom": 0.6}),
     ("blue-texels", "paper", {"noise": "blue", "aa": "tangent:8"}, {"view": (0, 0)}),
 ])
 def test_the_viewer_draws_the_dots_stipple_render_draws(page, name, preset, overrides, camera):
-    """Round dots (the default and every preset, white noise, ssaa, large dots, a near view,
-    dots that scale with the object) and the paper's texel dots: the page's picture of the
+    """Round dots (the default and every preset, white noise, ssaa, large dots, a near view, a
+    close-up drawn from two copies of the point set, dots that scale with the object) and the paper's texel dots: the page's picture of the
     bunny is stipple.render's for the same style and view."""
     mesh = bunny()
     viewer, python = viewer_and_python(

@@ -142,18 +142,42 @@ def dot_cell(framing, centre: np.ndarray, radius: float, height: int,
     DENSEST_SPACING of a diameter for large dots) at the nearest depth the object reaches
     there, over ZOOM_IN_ROOM. No finer: finer cells would only shrink the period of the set,
     which light tones, drawn from its coarse levels, would show as a repeating pattern.
-    Farther parts, lighter tones and views from farther away use the coarser levels; closer
-    views than ZOOM_IN_ROOM thicken the slab."""
-    from .passes.shading import DENSEST_SPACING, FINEST_CELL_PIXELS, pixel_world
+    Farther parts, lighter tones and views from farther away use the coarser levels; views
+    closer than ZOOM_IN_ROOM blend in copies of the set at 1/2, 1/4, ... of its scale
+    (shaders/lib/dots.glsl)."""
     from .pointset import CELLS
 
+    world = nearest_pixel_world(framing, centre, radius, height) * densest_spacing(dot_pixels)
+    return float(2.0 ** np.floor(np.log2(world / ZOOM_IN_ROOM * CELLS)) / CELLS)
+
+
+def densest_spacing(dot_pixels: float) -> float:
+    """The finest spacing the round-dot search draws, in pixels (shaders/lib/dots.glsl)."""
+    from .passes.shading import DENSEST_SPACING, FINEST_CELL_PIXELS
+
+    return max(FINEST_CELL_PIXELS, DENSEST_SPACING * dot_pixels)
+
+
+def nearest_pixel_world(framing, centre: np.ndarray, radius: float, height: int) -> float:
+    """The object units a pixel spans at the nearest depth the bounding sphere reaches (from
+    its centre's depth, so whichever way the view turns): the smallest of any pixel's."""
+    from .passes.shading import pixel_world
+
     base, per_depth = pixel_world(framing.projection, height)
-    # the depth of the bounding sphere's centre, whichever way the view turns
     depth = -(framing.model_view @ np.append(np.asarray(centre, dtype=np.float64), 1.0))[2]
-    nearest = max(depth - radius, framing.near)
-    spacing = max(FINEST_CELL_PIXELS, DENSEST_SPACING * dot_pixels)
-    world = (base + per_depth * nearest) * spacing / ZOOM_IN_ROOM
-    return float(2.0 ** np.floor(np.log2(world * CELLS)) / CELLS)
+    return base + per_depth * max(depth - radius, framing.near)
+
+
+def close_up(framing, centre: np.ndarray, radius: float, height: int, dot_pixels: float,
+             cell: float) -> bool:
+    """Whether a pixel of ``framing`` may be close enough for the search to blend in finer
+    copies of the point set (level-0 cells of ``cell`` over FINER_COPIES_FROM of the densest
+    spacing): then its close-up variant runs (DOT_FINER_COPIES, shaders/lib/dots.glsl), which
+    draws exactly the same dots wherever no pixel is."""
+    from .passes.shading import FINER_COPIES_FROM
+
+    world = nearest_pixel_world(framing, centre, radius, height)
+    return cell > FINER_COPIES_FROM * densest_spacing(dot_pixels) * world
 
 
 def guard_pixels(dot_pixels: float, analytic: bool, room: int | None = None) -> int:
@@ -464,9 +488,12 @@ class Renderer(abc.ABC):
         dots = self.post.dots
         scale = DotScale(self.dot_pixels, self.dot_cell)
         framing = self.gbuffer_framing
-        bind_dots(self.ctx, dots.search, self.style, framing, self.render_size, scale,
+        search = dots.search_program(close_up(framing, self.centre, self.radius,
+                                              self.render_size[1], self.dot_pixels,
+                                              self.dot_cell))
+        bind_dots(self.ctx, search, self.style, framing, self.render_size, scale,
                   tile_capacity(dots.tile), self.dot_density_texture())
-        dots.render_search(self.gbuffer, framing, box)
+        dots.render_search(search, self.gbuffer, framing, box)
 
     def report_progress(self, progress: Callable[[int, int], None] | None) -> None:
         """Have the scene pass call ``progress(done, total)`` as it draws, where it can split

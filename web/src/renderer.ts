@@ -84,16 +84,35 @@ export function screenTexels(style: Style): boolean {
 // (over the set's cells per period) at or below the finest spacing the search draws
 // (FINEST_CELL_PIXELS, or DENSEST_SPACING of a diameter for large dots) at the nearest depth the
 // bounding sphere reaches there (from its centre's depth, whichever way the view turns), over
-// ZOOM_IN_ROOM
+// ZOOM_IN_ROOM (closer views blend in finer copies of the set: shaders/lib/dots.glsl)
 export function dotCell(reference: Framing, centre: number[], radius: number, height: number,
                         dotPixels: number): number {
-  const { DOT_CELLS, FINEST_CELL_PIXELS, DENSEST_SPACING, ZOOM_IN_ROOM } = schema.constants;
-  const [base, perDepth] = pixelWorld(reference.projection, height);
-  const depth = -transformPoint(reference.modelView, centre)[2];
-  const nearest = Math.max(depth - radius, reference.near);
-  const spacing = Math.max(FINEST_CELL_PIXELS, DENSEST_SPACING * dotPixels);
-  const world = (base + perDepth * nearest) * spacing / ZOOM_IN_ROOM;
-  return 2 ** Math.floor(Math.log2(world * DOT_CELLS)) / DOT_CELLS;
+  const { DOT_CELLS, ZOOM_IN_ROOM } = schema.constants;
+  const world = nearestPixelWorld(reference, centre, radius, height) * densestSpacing(dotPixels);
+  return 2 ** Math.floor(Math.log2(world / ZOOM_IN_ROOM * DOT_CELLS)) / DOT_CELLS;
+}
+
+// render.py densest_spacing: the finest spacing the round-dot search draws, in pixels
+function densestSpacing(dotPixels: number): number {
+  const { FINEST_CELL_PIXELS, DENSEST_SPACING } = schema.constants;
+  return Math.max(FINEST_CELL_PIXELS, DENSEST_SPACING * dotPixels);
+}
+
+// render.py nearest_pixel_world: the object units a pixel spans at the nearest depth the
+// bounding sphere reaches (from its centre's depth, so whichever way the view turns)
+function nearestPixelWorld(framing: Framing, centre: number[], radius: number,
+                           height: number): number {
+  const [base, perDepth] = pixelWorld(framing.projection, height);
+  const depth = -transformPoint(framing.modelView, centre)[2];
+  return base + perDepth * Math.max(depth - radius, framing.near);
+}
+
+// render.py close_up: whether a pixel of ``framing`` may be close enough for the search to
+// blend in finer copies of the point set (its close-up variant, DOT_FINER_COPIES)
+export function closeUp(framing: Framing, centre: number[], radius: number, height: number,
+                        dotPixels: number, cell: number): boolean {
+  const world = nearestPixelWorld(framing, centre, radius, height);
+  return cell > schema.constants.FINER_COPIES_FROM * densestSpacing(dotPixels) * world;
 }
 
 // "ssaa:3" -> ["ssaa", 3]; modes without a count give 1 (style.py aa_mode)
@@ -263,9 +282,12 @@ export class Pipeline {
                       dotPixelsFor(this.style, this.dpi) * this.scale),
       };
       const textures = dotTextures;
+      const close = closeUp(framing, inputs.centre, inputs.radius, this.renderSize[1],
+                            dots.dotPixels, scale.cell);
       stages.push(
         ["dots_search", () => dots.renderSearch(renderer, this.gbuffer, framing,
-          dotUniforms(framing, this.renderSize, scale, tileCapacity(dots.tile), textures), box)],
+          dotUniforms(framing, this.renderSize, scale, tileCapacity(dots.tile), textures), box,
+          close)],
         ["dots_compact", () => dots.renderCompact(renderer, this.gbuffer, framing, density, box)],
         ["dots_thin", () => dots.renderThin(renderer, density, box)],
         ["dots_fill", () => dots.renderFill(renderer, this.gbuffer, density, box)],

@@ -36,7 +36,8 @@ interface Schema {
     MAX_RANGES: number; BRICK_SIZE: number;
     DOT_BORDER: number; DOT_EMPTY: number; THIN_ROUNDS: number; TILE_ROOM: number;
     LATTICE_ROTATION: number[]; DOT_CELLS: number; FINEST_CELL_PIXELS: number;
-    DENSEST_SPACING: number; ZOOM_IN_ROOM: number; DOT_PIXELS_RANGE: [number, number];
+    DENSEST_SPACING: number; ZOOM_IN_ROOM: number; FINER_COPIES_FROM: number;
+    DOT_PIXELS_RANGE: [number, number];
     CALIBRATION_SIZES: number[];
   };
 }

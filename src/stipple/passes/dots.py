@@ -102,8 +102,9 @@ class DotPasses:
             self.targets[("round", id(texture))] = target
         defines = {"DOT_TILE": self.tile, "TONE_THREE": three_tone,
                    "DOTS_UNTHINNED": not thinned}
-        self.search = program(ctx, "dots/search.glsl",
-                              {**(search_defines or {}), "FULLSCREEN_FAR": True})
+        self.search_defines = {**(search_defines or {}), "FULLSCREEN_FAR": True}
+        self.search = program(ctx, "dots/search.glsl", self.search_defines)
+        self.search_close = None  # the close-up variant, made on first use
         self.compact = program(ctx, "dots/compact.glsl", defines)
         self.thin = program(ctx, "dots/thin.glsl", defines)
         self.thin_last = program(ctx, "dots/thin.glsl", {**defines, "THIN_LAST": True})
@@ -146,13 +147,26 @@ class DotPasses:
         self.density.use(units.DOT_DENSITY)
         return {"u_dot_diameter": self.dot_pixels, "t_dot_density": units.DOT_DENSITY}
 
-    def render_search(self, gbuffer: GBuffer, framing, box=None) -> None:
-        """The dot records, where the scene drew. The point set, the calibration and the
-        view's uniforms of the search (passes/shading.py bind_dots) are bound by the caller."""
+    def search_program(self, close_up: bool):
+        """The search, or for a view that may come closer than the point set's cells suit
+        (render.py close_up) its variant that blends in finer copies of the set."""
+        if not close_up:
+            return self.search
+        if self.search_close is None:
+            self.search_close = program(self.ctx, "dots/search.glsl",
+                                        {**self.search_defines, "DOT_FINER_COPIES": True})
+            self.triangles[id(self.search_close)] = FullscreenTriangle(self.ctx,
+                                                                       self.search_close)
+        return self.search_close
+
+    def render_search(self, search, gbuffer: GBuffer, framing, box=None) -> None:
+        """The dot records, where the scene drew, by ``search`` (search_program). The point
+        set, the calibration and the view's uniforms of the search (passes/shading.py
+        bind_dots) are bound by the caller."""
         gbuffer.normal.use(units.NORMAL)
         # cleared whole: the compaction reads a pixel beyond the box's tiles
         self._draw_depth_tested(
-            self.search, self.fill_target(gbuffer, self.records, "search"), gbuffer, box,
+            search, self.fill_target(gbuffer, self.records, "search"), gbuffer, box,
             (0.0, 0.0, 0.0, 0.0), {
                 "t_normal": units.NORMAL,
                 "u_camera_to_object": column_major(np.linalg.inv(framing.model_view)),

@@ -20,6 +20,11 @@ from ..style import Style, aa_mode
 # stippled, in dot diameters (calibration.LAMBDAS reaches 6 dots per disc area).
 FINEST_CELL_PIXELS = 1.8
 DENSEST_SPACING = 0.4
+# Close-ups: level-0 cells this many times the densest spacing drawn (FINEST_CELL_PIXELS or
+# DENSEST_SPACING of a diameter) start to blend in a copy of the set at half its scale
+# (shaders/lib/dots.glsl). Above the largest the calibration's quads reach (0.81), so what it
+# measured is drawn unchanged.
+FINER_COPIES_FROM = 0.85
 
 
 def round_dots(style: Style) -> bool:
@@ -38,6 +43,8 @@ def style_defines(style: Style) -> dict[str, object]:
         "DOT_CELLS": pointset.CELLS if dots else None,
         "DOT_LEVELS": pointset.LEVELS if dots else None,
         "DOT_FINEST_PIXELS": FINEST_CELL_PIXELS if dots else None,
+        "DOT_DENSEST_SPACING": DENSEST_SPACING if dots else None,
+        "DOT_FINER_FROM": FINER_COPIES_FROM if dots else None,
         # texel dots that keep their size on the page (lib/noise.glsl)
         "NOISE_SCREEN": (style.dots == "texel" and style.dot_scaling == "screen"
                          and style.noise_scale is None and style.tone != "plain"),

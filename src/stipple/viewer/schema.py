@@ -109,7 +109,8 @@ def viewer_schema() -> dict[str, Any]:
     Python's."""
     from ..calibration import SIZES
     from ..passes.dots import BORDER, EMPTY, THIN_ROUNDS, TILE_ROOM
-    from ..passes.shading import DENSEST_SPACING, FINEST_CELL_PIXELS, lattice_rotation
+    from ..passes.shading import (DENSEST_SPACING, FINER_COPIES_FROM, FINEST_CELL_PIXELS,
+                                  lattice_rotation)
     from ..pointset import CELLS
     from ..passes.volume_pass import MAX_RANGES
     from ..render import ZOOM_IN_ROOM
@@ -135,10 +136,12 @@ def viewer_schema() -> dict[str, Any]:
             "TILE_ROOM": TILE_ROOM,
             # passes/shading.py lattice_rotation, row-major; what render.py dot_cell picks the
             # finest cells from: the point set's cells per period, the finest spacing searched
-            # (in pixels, and in dot diameters for large dots), the headroom for closer views
+            # (in pixels, and in dot diameters for large dots), the headroom for closer views;
+            # and where render.py close_up starts the search's close-up variant
             "LATTICE_ROTATION": [float(v) for v in lattice_rotation().ravel()],
             "DOT_CELLS": CELLS, "FINEST_CELL_PIXELS": FINEST_CELL_PIXELS,
             "DENSEST_SPACING": DENSEST_SPACING, "ZOOM_IN_ROOM": ZOOM_IN_ROOM,
+            "FINER_COPIES_FROM": FINER_COPIES_FROM,
             "DOT_PIXELS_RANGE": list(DOT_PIXELS_RANGE),
             # calibration.py: the dot sizes the tone is measured at
             "CALIBRATION_SIZES": [float(v) for v in SIZES],

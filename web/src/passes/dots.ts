@@ -54,6 +54,8 @@ export class DotPasses {
   readonly tiles: [number, number];
   readonly picture: THREE.WebGLRenderTarget;
   readonly search: Drawable;
+  private searchClose: Drawable | null = null;  // the close-up variant, made on first use
+  private readonly searchDefines: Defines;
   // the colour target's layout with each pixel's dot record (dots/search.glsl)
   private readonly records: THREE.WebGLRenderTarget;
   private readonly ping: THREE.WebGLRenderTarget;
@@ -104,10 +106,8 @@ export class DotPasses {
                   depthWrite = false) =>
       new Drawable(fullscreenTriangle(), makeMaterial(shader, { ...defines, ...extra },
                                                       { depthTest: depth, depthWrite }));
-    this.search = new Drawable(fullscreenTriangle(), makeMaterial(
-      "dots/search.glsl", { ...options.searchDefines, FULLSCREEN_FAR: true },
-      { depthTest: true, depthWrite: false }));
-    this.search.material.depthFunc = THREE.GreaterDepth;
+    this.searchDefines = { ...options.searchDefines, FULLSCREEN_FAR: true };
+    this.search = DotPasses.searchPass(this.searchDefines);
     // the compaction writes the tile mask (the test passing all); the rounds are tested
     // against it, the triangle at depth 0.5: GREATER passes where a tile holds a dot
     this.compact = pass("dots/compact.glsl", {}, true, true);
@@ -181,12 +181,27 @@ export class DotPasses {
     return { u_dot_diameter: this.dotPixels, t_dot_density: density };
   }
 
+  private static searchPass(defines: Defines): Drawable {
+    const search = new Drawable(fullscreenTriangle(), makeMaterial(
+      "dots/search.glsl", defines, { depthTest: true, depthWrite: false }));
+    search.material.depthFunc = THREE.GreaterDepth;
+    return search;
+  }
+
   // The dot records, where the scene drew (a depth test GREATER, as the fill). The point set,
   // the calibration and the view's uniforms of the search (common.ts dotUniforms) come from
-  // the caller in ``values``, as in Python.
+  // the caller in ``values``, as in Python; ``closeUp`` (renderer.ts closeUp) runs the
+  // search's variant that blends in finer copies of the point set (passes/dots.py
+  // search_program).
   renderSearch(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, framing: Framing,
-               values: Record<string, unknown>, box: Box | null): void {
-    this.drawDepthTested(renderer, this.search, this.records, gbuffer, 0x000000, box, {
+               values: Record<string, unknown>, box: Box | null, closeUp: boolean): void {
+    let search = this.search;
+    if (closeUp) {
+      this.searchClose ??= DotPasses.searchPass({ ...this.searchDefines,
+                                                  DOT_FINER_COPIES: true });
+      search = this.searchClose;
+    }
+    this.drawDepthTested(renderer, search, this.records, gbuffer, 0x000000, box, {
       ...values, t_colour: gbuffer.colour, t_normal: gbuffer.normal,
       u_camera_to_object: mat4(invert(framing.modelView)),
       u_view_to_object: mat3(transpose3(upper3(framing.modelView))),
@@ -241,6 +256,7 @@ export class DotPasses {
     for (const pass of [this.search, this.compact, this.thin, this.thinLast, this.fill]) {
       pass.dispose();
     }
+    this.searchClose?.dispose();
     const gl = renderer.getContext() as WebGL2RenderingContext;
     for (const made of [...this.depthTargets.values(), ...this.maskedTargets.values()]) {
       gl.deleteFramebuffer(made.framebuffer);

@@ -2,7 +2,8 @@
 // holds.
 //
 // Dot centres are points of a periodic object-space set (stipple/pointset.py: one point per
-// cell of a 32^3 grid, ranked), so dots stay fixed to the object. A point becomes a dot where
+// cell of a DOT_CELLS^3 grid, ranked), so dots stay fixed to the object. A point becomes a dot
+// where
 //   - it lies in a slab around the surface, measured along the view ray: the projected density
 //     of such points is then the same at any tilt of the surface, and the slab is thinner than
 //     the spacing of the points drawn, so two dots are never close on the page though far apart
@@ -17,6 +18,7 @@
 // still holds every point its tone needs. The points drawn depend only on the rank threshold,
 // which varies smoothly with the screen footprint and the tone: as the object grows or
 // shrinks on the page, dots are added or removed in rank order, never shrunk, grown or swapped.
+// Close-ups beyond the finest level blend in copies of the set at finer scales (dot_record).
 //
 // Written for a software rasteriser as much as for a GPU: every pixel runs the same sequence of
 // at most SEARCH_STEPS steps along the slab, and stops once it has walked the slab (most
@@ -38,10 +40,16 @@ uniform float u_dot_capacity;       // dots per pixel the tiles of passes/dots.p
 
 // DOT_CELLS (cells per side of one period of the point set) and DOT_LEVELS (its grids, DOT_CELLS^3
 // cells down to one) are defines from stipple/pointset.py, the one place they are set;
-// DOT_FINEST_PIXELS (cells below this on the page get no larger share) from passes/shading.py.
+// DOT_FINEST_PIXELS (cells below this on the page get no larger share), DOT_DENSEST_SPACING
+// (the spacing of the densest tone, in diameters) and DOT_FINER_FROM (the level-0 cells, in
+// that spacing, from which a finer copy of the set blends in) from passes/shading.py; and
+// DOT_FINER_COPIES where some pixel of the view may be that close (render.py close_up): the
+// close-up's search, whose second walk llvmpipe would run, masked, for every pixel of every
+// other view too (a third more time).
 const float SLAB_RATIO = 0.6;         // slab thickness over the spacing of the points drawn
 const float MAX_SLAB_CELLS = 1.5;     // the walk along the slab covers this many cells
 const int SEARCH_STEPS = 6;           // cells walked along the ray
+const int MAX_FINER_COPIES = 12;      // copies down to 1/4096 of the set's scale
 const float MIN_FACING = 0.05;        // the slab along grazing rays is held at 20 times its depth
 
 // One cell of the search: the cell's point becomes this pixel's record if it is the most needed
@@ -73,6 +81,96 @@ void visit_cell(inout vec3 best, ivec3 cell, int level, float cell_size,
     // in and out of reach several times as often)
     vec2 code = min(floor((local + 0.5) * 128.0), vec2(255.0));
     best = take ? vec3(priority, code) : best;
+}
+
+// The points of one copy of the set, whose level-0 cells are ``cell`` object units, that give
+// ``density`` points per pixel on the page where a pixel spans ``pixel_world``: returns their
+// share of the copy's level-0 points; ``level``: the grid searched; ``slab``: its thickness.
+float copy_share(float density, float cell, float pixel_world, out int level, out float slab) {
+    // Which points: those of rank below ``rank_share`` (of all level-0 points, density rho =
+    // 1 / u^3) in a slab ``slab`` thick, where rank_share rho slab w^2 = density. The slab is
+    // SLAB_RATIO of the spacing of those points, u rank_share^(-1/3), so what lands on the page
+    // is the same at every scale and phase of the levels: a slice of the same relative
+    // thickness through a prefix of a progressive blue-noise order, whose prefixes all look
+    // alike. The tone calibration, measured at a few scales, then holds at all. Solving
+    // density = SLAB_RATIO rank_share^(2/3) (w/u)^2 for the share:
+    float cells_per_pixel = cell / pixel_world;
+    float rank_share = pow(density * cells_per_pixel * cells_per_pixel / SLAB_RATIO, 1.5);
+    slab = SLAB_RATIO * cell * pow(rank_share, -1.0 / 3.0);
+    float cell_cubed = cell * cell * cell;
+    // The densest tones would need cells under a pixel, which put several points in a pixel's
+    // one record: the share is held at what cells of DOT_FINEST_PIXELS give, smoothly (the cap
+    // is the same at every scale), and at all the points there are; a thicker slab makes up
+    // the density.
+    float finest = cell / (DOT_FINEST_PIXELS * pixel_world);
+    float held = min(rank_share, min(finest * finest * finest, 1.0));
+    slab *= rank_share / held;
+    rank_share = held;
+    // The coarsest level that holds every point of rank below rank_share: 8^-l >= rank_share
+    // (floor(log2) from the float's exponent bits: exact, and no transcendental function).
+    int octaves = ((floatBitsToInt(1.0 / rank_share) >> 23) & 255) - 127;
+    level = clamp(octaves / 3, 0, DOT_LEVELS - 1);
+    float cell_size = cell * float(1 << level);
+    // Views far beyond the cell scale's range (the object tiny on the page) would need a slab
+    // wider than the steps cover: cover what they do, with a larger share for the density.
+    if (slab > MAX_SLAB_CELLS * cell_size) {
+        slab = MAX_SLAB_CELLS * cell_size;
+        rank_share = density * cell_cubed / (slab * pixel_world * pixel_world);
+    }
+    return rank_share;
+}
+
+// Walk the slab of one copy of the set (cells of ``copy_cell`` object units at level 0) for this
+// pixel's record: keep in ``best`` the most needed point found.
+void walk_slab(inout vec3 best, vec3 object_pos, vec3 ray, vec4 plane, float pixel_world,
+               float copy_cell, int level, float slab, vec3 share_field) {
+    // Walk the slab's stretch of the ray through the level's cells (3D DDA), SEARCH_STEPS
+    // cells. A point this pixel may claim lies up to a pixel and a half aside of its ray, where
+    // a tilted surface, and the slab with it, sits deeper or shallower by that much times the
+    // tilt's tangent: the stretch walked is so much longer, by up to half a cell each way
+    // (the steps cover no more; a point farther off is the claim of a pixel on its other side,
+    // whose ray meets the slab at the point's depth).
+    float cell_size = copy_cell * float(1 << level);
+    float half_slab = 0.5 * slab;
+    float facing = plane.w;
+    float tilt_tangent = sqrt(max(1.0 - facing * facing, 0.0)) / facing;
+    float half_walk = half_slab + min(1.5 * pixel_world * tilt_tangent, 0.5 * cell_size);
+    vec3 start = u_lattice * (object_pos - ray * half_walk) / cell_size;
+    vec3 along = (u_lattice * ray) * (2.0 * half_walk / cell_size);
+    vec3 magnitude = max(abs(along), vec3(1.0e-6));
+    ivec3 step_sign = ivec3(sign(along) + vec3(equal(along, vec3(0.0))));
+    vec3 t_delta = 1.0 / magnitude;
+    ivec3 cell = ivec3(floor(start));
+    vec3 to_edge = mix(start - vec3(cell), vec3(cell) + 1.0 - start, greaterThan(along, vec3(0.0)));
+    vec3 t_next = to_edge * t_delta;
+    // What each cell visited needs, once: the surface point and the slab's tangent plane in
+    // the level's cells (the plane's normal and the slab's half depth along it), and the
+    // map from normalised device coordinates to this pixel's own frame.
+    vec3 surface = u_lattice * object_pos / cell_size;
+    vec4 lattice_plane = vec4(u_lattice * plane.xyz, half_slab * facing / cell_size);
+    vec2 half_screen = 0.5 * u_screen_size;
+    vec4 page = vec4(half_screen, half_screen - floor(gl_FragCoord.xy));
+    float t = 0.0;
+    for (int i = 0; i < SEARCH_STEPS; ++i) {
+        if (t > 1.0) {
+            break;  // past the end of the walk
+        }
+        visit_cell(best, cell, level, cell_size, surface, lattice_plane, page, share_field);
+        bool by_x = t_next.x <= t_next.y && t_next.x <= t_next.z;
+        bool by_y = !by_x && t_next.y <= t_next.z;
+        vec3 axis = vec3(by_x, by_y, !by_x && !by_y);
+        t = dot(t_next, axis);
+        cell += ivec3(axis) * step_sign;
+        t_next += axis * t_delta;
+    }
+}
+
+// The slope over the page of a share of the points, held to a quarter of the share per pixel:
+// a 2x2 quad that straddles an outline or the edge of the stippled tones has no meaningful
+// slope; along a direction in which the quad reaches paper it has none.
+vec2 share_slope(float share, bvec2 reaches_paper) {
+    vec2 slope = clamp(vec2(dFdx(share), dFdy(share)), vec2(-0.25 * share), vec2(0.25 * share));
+    return slope * vec2(not(reaches_paper));
 }
 
 // The dot record of this pixel: (priority code 1..255, or 0 for none; offset x, offset y), for
@@ -108,91 +206,62 @@ vec3 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,
 #endif
     float density = wanted * clamp(u_dot_capacity / wanted, 1.0, excess);
     float pixel_world = u_pixel_world.x + u_pixel_world.y * view_depth;
-    // Which points: those of rank below ``rank_share`` (of all level-0 points, density rho =
-    // 1 / u^3) in a slab ``slab`` thick, where rank_share rho slab w^2 = density. The slab is
-    // SLAB_RATIO of the spacing of those points, u rank_share^(-1/3), so what lands on the page
-    // is the same at every scale and phase of the levels: a slice of the same relative
-    // thickness through a prefix of a progressive blue-noise order, whose prefixes all look
-    // alike. The tone calibration, measured at a few scales, then holds at all. Solving
-    // density = SLAB_RATIO rank_share^(2/3) (w/u)^2 for the share:
-    float cells_per_pixel = u_cell / pixel_world;
-    float rank_share = pow(density * cells_per_pixel * cells_per_pixel / SLAB_RATIO, 1.5);
-    float slab = SLAB_RATIO * u_cell * pow(rank_share, -1.0 / 3.0);
-    float cell_cubed = u_cell * u_cell * u_cell;
-    // The densest tones would need cells under a pixel, which put several points in a pixel's
-    // one record: the share is held at what cells of DOT_FINEST_PIXELS give, smoothly (the cap
-    // is the same at every scale), and at all the points there are; a thicker slab makes up
-    // the density.
-    float finest = u_cell / (DOT_FINEST_PIXELS * pixel_world);
-    float held = min(rank_share, min(finest * finest * finest, 1.0));
-    slab *= rank_share / held;
-    rank_share = held;
-    // The coarsest level that holds every point of rank below rank_share: 8^-l >= rank_share
-    // (floor(log2) from the float's exponent bits: exact, and no transcendental function).
-    int octaves = ((floatBitsToInt(1.0 / rank_share) >> 23) & 255) - 127;
-    int level = clamp(octaves / 3, 0, DOT_LEVELS - 1);
-    float cell_size = u_cell * float(1 << level);
-    // Views far beyond the cell scale's range (the object tiny on the page) would need a slab
-    // wider than the steps cover: cover what they do, with a larger share for the density.
-    if (slab > MAX_SLAB_CELLS * cell_size) {
-        slab = MAX_SLAB_CELLS * cell_size;
-        rank_share = density * cell_cubed / (slab * pixel_world * pixel_world);
-    }
+    // Close-ups: the renderer sizes the cells for views up to ZOOM_IN_ROOM closer than the
+    // default framing (render.py dot_cell); closer still, the densest spacing would need more
+    // points than the set holds, and a thicker slab (which the calibration has not seen, and
+    // the steps do not cover) drew up to 0.1 too much ink at 5 times the default framing and
+    // left the dark tones nearly blank at 16. There the search draws copies of the set scaled by
+    // 1/2, 1/4, ... instead, as a fractal texture does: the share of the dots drawn from the
+    // finer of two copies rises with the octave the view has come closer, so dots come and go
+    // one at a time in rank order and none pops; at the end of the octave the coarser copy
+    // has none left, and the finer one alone is at the scale the coarser drew at its start.
+    // The copies are held by parity (even, odd), so each one's share varies smoothly over the
+    // page, as the slope below needs.
+    float spacing = max(DOT_FINEST_PIXELS, DOT_DENSEST_SPACING * u_dot_diameter);
+#if defined DOT_FINER_COPIES
+    float closer = clamp(log2(u_cell / (DOT_FINER_FROM * spacing * pixel_world)), 0.0,
+                         float(MAX_FINER_COPIES));
+#else
+    float closer = 0.0;
+#endif
+    float octave = floor(closer);
+    int coarse = int(octave);
+    bool coarse_even = (coarse & 1) == 0;
+    float even_part = coarse_even ? 1.0 - (closer - octave) : closer - octave;
+    float even_cell = u_cell / float(1 << (coarse_even ? coarse : coarse + 1));
+    float odd_cell = u_cell / float(1 << (coarse_even ? coarse + 1 : coarse));
+    int even_level;
+    float even_slab;
+    float even_share = copy_share(density * even_part, even_cell, pixel_world, even_level,
+                                  even_slab);
     // The share at the point itself, from the share here and its slope over the page: every
     // pixel that finds a point then judges it by the same share, to first order, so a point
     // near the threshold does not come and go as the pixels move over it. (Derivatives of
     // the share of all points, whose level does not matter, before any pixel leaves.)
-    // The slope is held to a quarter of the share per pixel: a 2x2 quad that straddles an
-    // outline or the edge of the stippled tones has no meaningful slope; along a direction
-    // in which the quad reaches paper it has none.
-    vec2 slope = clamp(vec2(dFdx(rank_share), dFdy(rank_share)),
-                       vec2(-0.25 * rank_share), vec2(0.25 * rank_share));
-    slope *= vec2(not(reaches_paper));
+    vec2 even_slope = share_slope(even_share, reaches_paper);
+#if defined DOT_FINER_COPIES
+    int odd_level;
+    float odd_slab;
+    float odd_share = copy_share(density * (1.0 - even_part), odd_cell, pixel_world, odd_level,
+                                 odd_slab);
+    vec2 odd_slope = share_slope(odd_share, reaches_paper);
+#endif
     if (!stippled) {
         return vec3(0.0);
     }
-    float level_points = float(1 << (3 * level));
-    vec3 share_field = vec3(rank_share, slope) * level_points;  // of the level's points
-    float half_slab = 0.5 * slab;
-
-    // Walk the slab's stretch of the ray through the level's cells (3D DDA), SEARCH_STEPS
-    // cells. A point this pixel may claim lies up to a pixel and a half aside of its ray, where
-    // a tilted surface, and the slab with it, sits deeper or shallower by that much times the
-    // tilt's tangent: the stretch walked is so much longer, by up to half a cell each way
-    // (the steps cover no more; a point farther off is the claim of a pixel on its other side,
-    // whose ray meets the slab at the point's depth).
-    float facing = plane.w;
-    float tilt_tangent = sqrt(max(1.0 - facing * facing, 0.0)) / facing;
-    float half_walk = half_slab + min(1.5 * pixel_world * tilt_tangent, 0.5 * cell_size);
-    vec3 start = u_lattice * (object_pos - ray * half_walk) / cell_size;
-    vec3 along = (u_lattice * ray) * (2.0 * half_walk / cell_size);
-    vec3 magnitude = max(abs(along), vec3(1.0e-6));
-    ivec3 step_sign = ivec3(sign(along) + vec3(equal(along, vec3(0.0))));
-    vec3 t_delta = 1.0 / magnitude;
-    ivec3 cell = ivec3(floor(start));
-    vec3 to_edge = mix(start - vec3(cell), vec3(cell) + 1.0 - start, greaterThan(along, vec3(0.0)));
-    vec3 t_next = to_edge * t_delta;
-    // What each cell visited needs, once: the surface point and the slab's tangent plane in
-    // the level's cells (the plane's normal and the slab's half depth along it), and the
-    // map from normalised device coordinates to this pixel's own frame.
-    vec3 surface = u_lattice * object_pos / cell_size;
-    vec4 lattice_plane = vec4(u_lattice * plane.xyz, half_slab * facing / cell_size);
-    vec2 half_screen = 0.5 * u_screen_size;
-    vec4 page = vec4(half_screen, half_screen - floor(gl_FragCoord.xy));
     vec3 best = vec3(2.0, 0.0, 0.0);
-    float t = 0.0;
-    for (int i = 0; i < SEARCH_STEPS; ++i) {
-        if (t > 1.0) {
-            break;  // past the end of the walk
-        }
-        visit_cell(best, cell, level, cell_size, surface, lattice_plane, page, share_field);
-        bool by_x = t_next.x <= t_next.y && t_next.x <= t_next.z;
-        bool by_y = !by_x && t_next.y <= t_next.z;
-        vec3 axis = vec3(by_x, by_y, !by_x && !by_y);
-        t = dot(t_next, axis);
-        cell += ivec3(axis) * step_sign;
-        t_next += axis * t_delta;
+    if (even_part > 0.0) {
+        vec3 share_field = vec3(even_share, even_slope) * float(1 << (3 * even_level));
+        walk_slab(best, object_pos, ray, plane, pixel_world, even_cell, even_level, even_slab,
+                  share_field);
     }
+#if defined DOT_FINER_COPIES
+    if (even_part < 1.0) {
+        vec3 share_field = vec3(odd_share, odd_slope) * float(1 << (3 * odd_level));
+        walk_slab(best, object_pos, ray, plane, pixel_world, odd_cell, odd_level, odd_slab,
+                  share_field);
+    }
+#endif
     if (best.x > 1.0) {
         return vec3(0.0);
     }
