@@ -40,12 +40,14 @@ LIGHT = 0.8        # the shade of the spacing and shape measures: 20% ink
 MOTION_SHADE = 0.7
 TONE_SIGMA = 1.5   # px, the Gaussian of the low-passed tone error and of flicker
 ZOOMS = (1.0, 0.5, 0.25, 0.125)
+CLOSE_UPS = (3.0, 5.0, 8.0, 13.0, 24.0)  # orthographic zooms past the point set's finest cells
 TURN = 1.0         # degrees of azimuth between the two frames of the coherence measure
 TURN_VIEW = (20.0, 10.0)
 FLICKER_ZOOMS = tuple(0.9 * 2.0 ** (-k / 12) for k in range(13))  # an octave in 12 steps
 SIZES = {  # render sizes (square, px) and the margin kept off each object's outline
     "tone": (320, 6), "tone_large": (480, 16), "spacing": (400, 8), "shape": (480, 14),
-    "spectrum": (400, 8), "zoom": (800, 6), "turn": (320, 4), "flicker": (320, 4),
+    "spectrum": (400, 8), "zoom": (800, 6), "close_up": (400, 8), "turn": (320, 4),
+    "flicker": (320, 4),
 }
 PRINT_DPI = 600
 PRINT_DOT = "0.3mm"
@@ -63,6 +65,7 @@ TARGETS = {
     "lowpass_vs_white": ("low-passed tone error over round + white's", "<=", 0.70),
     "zoom_area": ("median dot area, largest over smallest across zoom 1..0.125", "<=", 1.15),
     "zoom_ink": ("ink fraction range across zoom 1..0.125", "<=", 0.03),
+    "close_up_error": ("largest ink error in close-ups, zoom 3..24 (4 px)", "<=", 0.02),
     "coherence": ("coherence under a 1 degree turn", ">=", 0.85),
     "flicker_vs_paper": ("flicker over the zoom sequence over the paper's (plain change)",
                          "<=", 0.50),
@@ -296,6 +299,24 @@ def measure_zoom(method: Method, bunny) -> dict[str, Any]:
             "ink_range": max(inks) - min(inks)}
 
 
+def measure_close_up(method: Method, sphere) -> dict[str, Any]:
+    """The ink of small dots at each of the nine shades on the orthographic sphere magnified
+    CLOSE_UPS times, past the finest cells of the point set; and the largest error."""
+    from stipple import metrics
+
+    size, margin = SIZES["close_up"]
+    inks = []
+    for zoom in CLOSE_UPS:
+        row = []
+        for shade in SHADES:
+            brightness, mask = picture(method, sphere, size, SMALL_DOT, shade, zoom=zoom,
+                                       projection="ortho")
+            row.append(metrics.ink_fraction(brightness, interior(mask, margin)))
+        inks.append(row)
+    errors = np.array(inks) - (1.0 - np.array(SHADES))
+    return {"ink": inks, "tone_error": float(np.abs(errors).max())}
+
+
 def measure_turn(method: Method, sphere) -> dict[str, Any]:
     """Coherence of an orthographic sphere turned by TURN degrees, and its chance level."""
     from stipple import metrics
@@ -372,6 +393,7 @@ def measure_all() -> tuple[dict[str, Any], dict[str, np.ndarray]]:
             "shape": measure_shape(method, sphere),
             "spectrum": measure_spectrum(method, quad),
             "zoom": measure_zoom(method, rabbit),
+            "close_up": measure_close_up(method, sphere),
             "turn": measure_turn(method, sphere),
             "flicker": measure_flicker(method, sphere),
         }
@@ -542,6 +564,7 @@ def derived(results) -> dict[str, dict[str, Any]]:
             "area_error": m["shape"]["area_error"],
             "zoom_area": m["zoom"]["area_ratio"],
             "zoom_ink": m["zoom"]["ink_range"],
+            "close_up_error": m["close_up"]["tone_error"],
             "coherence": m["turn"]["coherence"],
             "chance": m["turn"]["chance"],
             "flicker_plain": m["flicker"]["plain"],
@@ -575,12 +598,13 @@ def still_table(rows) -> str:
 
 def motion_table(rows) -> str:
     header = ["method", "dot area, max/min over zoom", "ink range over zoom",
-              "coherence, 1° turn", "chance coherence", "flicker, plain",
-              "flicker, following the object"]
+              "ink error in close-ups", "coherence, 1° turn", "chance coherence",
+              "flicker, plain", "flicker, following the object"]
     body = []
     for method in METHODS:
         r = rows[method.key]
         body.append([method.label, number(r["zoom_area"], 2), number(r["zoom_ink"], 3),
+                     number(r["close_up_error"], 3),
                      number(r["coherence"], 3), number(r["chance"], 3),
                      number(r["flicker_plain"], 4), number(r["flicker_following"], 4)])
     return table(header, body)
@@ -682,6 +706,7 @@ def write_report(results, figures: dict[str, str]) -> None:
     size = lambda key: f"{SIZES[key][0]}×{SIZES[key][0]}"  # noqa: E731
     margin = lambda key: SIZES[key][1]  # noqa: E731
     zooms = ", ".join(f"{z:g}" for z in ZOOMS)
+    close_ups = ", ".join(f"{z:g}" for z in CLOSE_UPS)
     shades = f"{SHADES[0]:g}, {SHADES[1]:g}, …, {SHADES[-1]:g}"
     text = f"""# Dot quality: round and texel dots, blue and white noise, and screen-space halftones
 
@@ -752,6 +777,11 @@ dot is one pixel, and the measures of dot shape do not apply (—).
   I = {LIGHT:g}, 4 px dots, {size('zoom')} renders at `--zoom` {zooms} (margin
   {margin('zoom')} px); the column is the largest median over the smallest. **Ink range** is
   the largest minus the smallest ink fraction over the same renders.
+- **Ink error in close-ups**: the largest |ink fraction − (1 − I)| over the nine shades on the
+  sphere magnified past the finest cells of the point set, {size('close_up')} renders at
+  `--projection ortho --zoom` {close_ups}, 4 px dots (margin {margin('close_up')} px). Round
+  dots draw from copies of the point set at finer scales there; the paper's texels, which
+  scale with the object, grow until few of them cover the view.
 - **Coherence**: the share of the ink pixels of one frame that land on ink in the next, moved
   as the object moved (`coherence`: each pixel's depth gives its point on the object, the
   second camera's matrices say where it lands; points hidden in the second frame are left
