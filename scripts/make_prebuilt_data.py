@@ -36,7 +36,7 @@ def main(argv: list[str]) -> None:
             pointset.point_texels.cache_clear()
         for size in calibration.SIZES:
             start = time.perf_counter()
-            table = calibration.invert(calibration.measure_ink(kind, 0, size))
+            table = calibration.calibrate(kind, 0, size)
             np.save(DATA / calibration._file_name(kind, 0, size), table)
             print(f"  calibration for {size:g}-pixel dots: {time.perf_counter() - start:.1f} s",
                   file=sys.stderr)

@@ -418,8 +418,11 @@ def test_an_unwritable_output_is_exit_5_and_leaves_no_file(capsys, tmp_path, box
 
 
 def test_the_id_variant_of_the_fill_compiles_for_desktop_and_webgl2(tmp_path):
+    from stipple.passes.shading import TONE_DEFINES, style_defines
+
+    tone = style_defines(stipple.Style())
     defines = {"DOT_TILE": 4, "DOT_IDS": True, "FULLSCREEN_FAR": True, "AA_ANALYTIC": True,
-               "TONE_THREE": True}
+               "TONE_THREE": True, **{name: tone[name] for name in TONE_DEFINES}}
     assert_compiles_for_desktop_and_webgl2("dots/fill.glsl", tmp_path, defines)
 
 

@@ -28,7 +28,7 @@ from stipple.gpu.programs import build_source
 from stipple import metrics
 from stipple.io.mesh import bunny
 from stipple.passes.dots import tile_size
-from stipple.passes.shading import style_defines
+from stipple.passes.shading import TONE_DEFINES, style_defines
 from stipple.viewer.scene import decode
 
 from conftest import PAPER
@@ -177,7 +177,8 @@ def test_the_page_compiles_the_round_dot_passes_python_builds(page, overrides):
                                                "FULLSCREEN_FAR": True}) in compiled
     analytic = style.aa == "analytic"
     defines = {"DOT_TILE": tile_size(float(style.dot_size), analytic),
-               "TONE_THREE": style.tone == "three-tone", "DOTS_UNTHINNED": style.noise == "white"}
+               "TONE_THREE": style.tone == "three-tone", "DOTS_UNTHINNED": style.noise == "white",
+               **{name: style_defines(style)[name] for name in TONE_DEFINES}}
     assert python_program("dots/compact.glsl", defines) in compiled
     assert python_program("dots/fill.glsl", {**defines, "AA_ANALYTIC": analytic,
                                              "FULLSCREEN_FAR": True}) in compiled

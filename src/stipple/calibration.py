@@ -6,7 +6,11 @@ not ``1 - exp(-lambda)`` nor anything else in closed form. It is measured instea
 point set in use: flat quads at several tilts and scales are drawn through the real pipeline
 with a table that asks every pixel for the same ``lambda``, the ink is measured, and the curve
 is inverted. The result maps (ink wanted, tilt |n . v|) to the ``lambda`` the shader aims for
-(shaders/lib/dot_tone.glsl, ``dots_per_area``).
+(shaders/lib/dot_tone.glsl, ``dots_per_area``), at ``PHASES`` phases of the point set's levels
+within an octave of scale, and over all of them: the levels repeat every octave, but the share
+of a level's points a tone takes runs from an eighth to all over it, and dense tones of small
+dots drew up to 0.035 more or less ink with the phase when one table served them all. Close-ups,
+whose copies of the set mix points of two phases, take the table over all.
 
 A table depends on the dot size only through rasterisation, so it is measured for a few sizes
 (``SIZES``) and interpolated in log size between them. Tables are cached on disk beside the
@@ -30,20 +34,33 @@ TILTS = np.array([0.12, 0.25, 0.5, 0.75, 1.0])
 LAMBDAS = np.geomspace(0.01, 6.0, 32)
 SIZES = (2.0, 3.0, 4.0, 6.0, 9.0, 14.0)  # dot diameters measured; larger ones use the last
 ZOOMS = (1.0, 2 ** 0.25, 2 ** 0.5, 2 ** 0.75)  # an octave of scale: every level phase
-VERSION = 8  # bumped with any change to the dot passes that changes the ink they draw
+PHASES = len(ZOOMS)  # the level phases of a table, 0, 1/PHASES, ...: one per zoom measured
+VERSION = 9  # bumped with any change to the dot passes that changes the ink they draw
+
+
+def level_phase(cell: float, pixel_world: float) -> float:
+    """Where within an octave of scale level-0 cells of ``cell`` object units fall on pixels
+    spanning ``pixel_world``, 0..1 (shaders/lib/dot_tone.glsl level_phase)."""
+    return float(np.log2(cell / pixel_world) % 1.0)
+
+
+def table_shape() -> tuple[int, int]:
+    """A table's rows (PHASES + 1 blocks of the TILTS: each phase's, then the one over all)
+    and columns (the covers)."""
+    return (PHASES + 1) * len(TILTS), COVER_STEPS
 
 
 def poisson_table() -> np.ndarray:
-    """[tilt, cover] float32: the lambda of randomly placed discs, 1 - exp(-lambda) = ink; the
-    first guess, and what a set's calibration replaces."""
+    """[phase and tilt, cover] float32: the lambda of randomly placed discs, 1 - exp(-lambda)
+    = ink; the first guess, and what a set's calibration replaces."""
     cover = np.linspace(0.0, 1.0, COVER_STEPS)
     lam = -np.log(np.clip(1.0 - cover, np.exp(-LAMBDAS[-1]), 1.0))
-    return np.tile(lam.astype(np.float32), (len(TILTS), 1))
+    return np.tile(lam.astype(np.float32), (table_shape()[0], 1))
 
 
 def constant_table(lam: float) -> np.ndarray:
     """A table that asks for ``lam`` dots per disc area whatever the tone: for measuring."""
-    return np.full((len(TILTS), COVER_STEPS), lam, dtype=np.float32)
+    return np.full(table_shape(), lam, dtype=np.float32)
 
 
 def _tilted_quad(tilt: float):
@@ -65,20 +82,25 @@ def _tilted_quad(tilt: float):
 
 
 def measure_ink(kind: str, seed: int, dot_pixels: float, *, size: int | None = None,
-                lambdas=LAMBDAS, tilts=TILTS, zooms=ZOOMS, **style) -> np.ndarray:
-    """[tilt, lambda]: the ink drawn on flat quads when every pixel asks for ``lambda`` dots
-    per disc area, averaged over ``zooms`` (an octave of the point set's levels)."""
+                lambdas=LAMBDAS, tilts=TILTS, zooms=ZOOMS,
+                **style) -> tuple[np.ndarray, np.ndarray]:
+    """([tilt, zoom, lambda] the ink drawn on flat quads when every pixel asks for ``lambda``
+    dots per disc area, [tilt, zoom] the level phase of each), over ``zooms`` (an octave of the
+    point set's levels)."""
     from .camera import Camera, frame
     from .metrics import ink_fraction
+    from .passes.shading import pixel_world
     from .render import SurfaceRenderer, dot_cell, resolve
 
-    side = size or int(min(max(24 * dot_pixels, 256), 640))
-    ink = np.zeros((len(tilts), len(lambdas)))
+    # room for a few thousand dots of the densest tone: each phase's table rests on one render
+    side = size or int(min(max(48 * dot_pixels, 256), 768))
+    ink = np.zeros((len(tilts), len(zooms), len(lambdas)))
+    phases = np.zeros((len(tilts), len(zooms)))
     for i, tilt in enumerate(tilts):
         mesh = _tilted_quad(float(tilt))
         # the framing fits the long quad's bounding sphere; the quad looks square: fill with it
         fill = 1.25 * np.sqrt(1.0 + 1.0 / max(float(tilt), 0.1) ** 2)
-        for zoom in zooms:
+        for k, zoom in enumerate(zooms):
             camera = Camera(size=(side, side), projection="ortho", zoom=zoom * fill)
             chosen, camera = resolve(None, camera, dots="round", noise=kind, seed=seed,
                                      dot_size=dot_pixels, tone="stipple", ambient=0.5,
@@ -97,17 +119,20 @@ def measure_ink(kind: str, seed: int, dot_pixels: float, *, size: int | None = N
                     renderer.dot_table = constant_table(float(lam))
                     renderer.draw()
                     picture = np.asarray(renderer.read())
+                    world, _ = pixel_world(renderer.gbuffer_framing.projection,
+                                           renderer.render_size[1])
+                    phases[i, k] = level_phase(renderer.dot_cell, world)
                 finally:
                     renderer.release()
                 region = np.zeros(picture.shape, bool)
                 region[margin:-margin, margin:-margin] = True
-                ink[i, j] += ink_fraction(picture, region) / len(zooms)
-    return ink
+                ink[i, k, j] = ink_fraction(picture, region)
+    return ink, phases
 
 
 def invert(ink: np.ndarray, lambdas=LAMBDAS) -> np.ndarray:
-    """[tilt, cover]: for each tilt, the lambda whose measured ink is each cover of 0..1 (the
-    measured curve made monotone, and held at its ends)."""
+    """[row, cover]: for each row of ``ink`` [row, lambda], the lambda whose measured ink is
+    each cover of 0..1 (the measured curve made monotone, and held at its ends)."""
     cover = np.linspace(0.0, 1.0, COVER_STEPS)
     table = np.empty((ink.shape[0], COVER_STEPS), dtype=np.float32)
     for i, row in enumerate(ink):
@@ -117,6 +142,22 @@ def invert(ink: np.ndarray, lambdas=LAMBDAS) -> np.ndarray:
                         np.concatenate([[0.0], lambdas]))
         table[i] = lam
     return table
+
+
+def calibrate(kind: str, seed: int, dot_pixels: float) -> np.ndarray:
+    """The table of ``measure_ink``'s measurements: each zoom's curves inverted, then, for each
+    tilt and cover, the lambda at the phases 0, 1/PHASES, ... interpolated around the octave
+    between the zooms either side (their phases are as the framing of each quad falls); and
+    the curves averaged over the zooms, inverted."""
+    ink, phases = measure_ink(kind, seed, dot_pixels)
+    grid = np.arange(PHASES) / PHASES
+    table = np.empty((PHASES + 1, len(TILTS), COVER_STEPS), dtype=np.float32)
+    for i in range(len(TILTS)):
+        per_zoom = invert(ink[i])  # [zoom, cover]
+        for c in range(COVER_STEPS):
+            table[:PHASES, i, c] = np.interp(grid, phases[i], per_zoom[:, c], period=1.0)
+    table[PHASES] = invert(ink.mean(axis=1))
+    return table.reshape(table_shape())
 
 
 def _file_name(kind: str, seed: int, dot_pixels: float) -> str:
@@ -136,14 +177,14 @@ def measured_table(kind: str, seed: int, dot_pixels: float) -> np.ndarray:
     cached = cache_folder() / name
     try:
         table = np.load(cached)
-        if table.shape == (len(TILTS), COVER_STEPS):
+        if table.shape == table_shape():
             return table
     except (OSError, ValueError):
         pass
     if sys.stderr.isatty():
         print(f"stipple: calibrating the tone of {kind} point set {seed} for "
               f"{dot_pixels:g}-pixel dots (once)", file=sys.stderr)
-    table = invert(measure_ink(kind, seed, dot_pixels))
+    table = calibrate(kind, seed, dot_pixels)
     write_cache(cached, lambda handle: np.save(handle, table))
     return table
 

@@ -13,7 +13,7 @@ export interface DotTextures {
 
 const SHIPPED = "seed 0 of the blue and white point sets";
 const pointCache = new Map<string, Promise<THREE.Data3DTexture>>();
-// a table and its [tilts, covers] shape
+// a table and its [rows, covers] shape (rows: the phases' blocks of tilts)
 interface Table { values: Float32Array; shape: [number, number] }
 const tableCache = new Map<string, Promise<Table>>();
 const densityCache = new Map<string, THREE.DataTexture>();
@@ -51,7 +51,7 @@ export function pointTexture(kind: string, seed: number, served: boolean): Promi
   return cached(pointCache, `${kind}-${seed}-${served}`, () => fetchPoints(kind, seed, served));
 }
 
-// One measured table, [tilt, cover] float32.
+// One measured table, [phase and tilt, cover] float32 (calibration.py table_shape).
 function measuredTable(kind: string, seed: number, size: number, served: boolean): Promise<Table> {
   return cached(tableCache, `${kind}-${seed}-${size}-${served}`, async () => {
     const name = `dot-table-${kind}-${seed}-d${size}.stpl`; // scene.py dot_table_name
@@ -61,8 +61,8 @@ function measuredTable(kind: string, seed: number, size: number, served: boolean
         || header.dot_pixels !== size) {
       throw new Error(`${name} holds the wrong table`);
     }
-    const [tilts, covers] = arrays.table.shape;
-    return { values: arrays.table.data as Float32Array, shape: [tilts, covers] };
+    const [rows, covers] = arrays.table.shape;
+    return { values: arrays.table.data as Float32Array, shape: [rows, covers] };
   });
 }
 
@@ -82,15 +82,15 @@ export async function densityTable(kind: string, seed: number, dotPixels: number
            shape: below.shape };
 }
 
-// calibration.py density_texture: the table as a linearly filtered R32F texture, [tilt, cover]
-// as rows of covers (the shader reads it at (cover, tilt)).
+// calibration.py density_texture: the table as a linearly filtered R32F texture, [phase and
+// tilt, cover] as rows of covers (lib/dot_tone.glsl dots_per_area reads it).
 export async function densityTexture(kind: string, seed: number, dotPixels: number, served: boolean)
     : Promise<THREE.DataTexture> {
   const key = `${kind}-${seed}-${dotPixels}-${served}`;
   const known = densityCache.get(key);
   if (known) return known;
-  const { values, shape: [tilts, covers] } = await densityTable(kind, seed, dotPixels, served);
-  const texture = new THREE.DataTexture(values, covers, tilts, THREE.RedFormat, THREE.FloatType);
+  const { values, shape: [rows, covers] } = await densityTable(kind, seed, dotPixels, served);
+  const texture = new THREE.DataTexture(values, covers, rows, THREE.RedFormat, THREE.FloatType);
   texture.colorSpace = THREE.NoColorSpace;
   texture.minFilter = texture.magFilter = THREE.LinearFilter;
   texture.wrapS = texture.wrapT = THREE.ClampToEdgeWrapping;

@@ -288,7 +288,8 @@ export class Pipeline {
         ["dots_search", () => dots.renderSearch(renderer, this.gbuffer, framing,
           dotUniforms(framing, this.renderSize, scale, tileCapacity(dots.tile), textures), box,
           close)],
-        ["dots_compact", () => dots.renderCompact(renderer, this.gbuffer, framing, density, box)],
+        ["dots_compact", () => dots.renderCompact(renderer, this.gbuffer, framing, scale.cell,
+                                                  density, box)],
         ["dots_thin", () => dots.renderThin(renderer, density, box)],
         ["dots_fill", () => dots.renderFill(renderer, this.gbuffer, density, box)],
       );

@@ -35,6 +35,7 @@ interface Schema {
   constants: {
     MAX_RANGES: number; BRICK_SIZE: number;
     DOT_BORDER: number; DOT_EMPTY: number; THIN_ROUNDS: number; TILE_ROOM: number;
+    TONE_DEFINES: string[];
     LATTICE_ROTATION: number[]; DOT_CELLS: number; FINEST_CELL_PIXELS: number;
     DENSEST_SPACING: number; ZOOM_IN_ROOM: number; FINER_COPIES_FROM: number;
     DOT_PIXELS_RANGE: [number, number];

@@ -100,9 +100,12 @@ class DotPasses:
                                      depth_attachment=self.tile_depth)
             target.depth_mask = False
             self.targets[("round", id(texture))] = target
-        defines = {"DOT_TILE": self.tile, "TONE_THREE": three_tone,
-                   "DOTS_UNTHINNED": not thinned}
+        from .shading import TONE_DEFINES
+
         self.search_defines = {**(search_defines or {}), "FULLSCREEN_FAR": True}
+        defines = {"DOT_TILE": self.tile, "TONE_THREE": three_tone,
+                   "DOTS_UNTHINNED": not thinned,
+                   **{name: self.search_defines.get(name) for name in TONE_DEFINES}}
         self.search = program(ctx, "dots/search.glsl", self.search_defines)
         self.search_close = None  # the close-up variant, made on first use
         self.compact = program(ctx, "dots/compact.glsl", defines)
@@ -139,8 +142,12 @@ class DotPasses:
         ctx.scissor = None
 
     def _pixel_values(self, framing) -> dict:
-        """What shaders/lib/view_position.glsl needs to place a pixel's surface point and ray."""
+        """What shaders/lib/view_position.glsl needs to place a pixel's surface point and ray,
+        and lib/dot_tone.glsl the object units it spans."""
+        from .shading import pixel_world
+
         return {"u_target_size": tuple(float(v) for v in self.size),
+                "u_pixel_world": pixel_world(framing.projection, self.size[1]),
                 **view_uniforms(framing.projection)}
 
     def _tone_values(self) -> dict:
@@ -173,9 +180,10 @@ class DotPasses:
                 "u_view_to_object": column_major(framing.model_view[:3, :3].T),
                 **self._pixel_values(framing)})
 
-    def render_compact(self, gbuffer: GBuffer, framing, box=None) -> None:
+    def render_compact(self, gbuffer: GBuffer, framing, cell: float, box=None) -> None:
         """Each tile's dots from the search's records; ``framing`` the search's, for each
-        tile's ray."""
+        tile's ray, and ``cell`` its finest cells (passes/shading.py DotScale), for the
+        tone's level phase."""
         ctx = self.ctx
         ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
         # Every tile outside the box must read as empty to the passes after, and be marked
@@ -191,7 +199,8 @@ class DotPasses:
         ctx.depth_func = "1"
         try:
             self._draw(self.compact, self.compact_target, self.tile_box(box),
-                       {**self._tone_values(), **self._pixel_values(framing)},
+                       {**self._tone_values(), **self._pixel_values(framing),
+                        "u_cell": float(cell)},
                        {"t_colour": (self.records, units.SOURCE),
                         "t_normal": (gbuffer.normal, units.NORMAL)})
         finally:

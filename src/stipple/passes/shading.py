@@ -10,7 +10,7 @@ import numpy as np
 
 from ..gpu import units
 from ..gpu.programs import column_major, set_uniforms
-from .. import pointset
+from .. import calibration, pointset
 from ..noise import noise_sampler, noise_textures
 from ..style import Style, aa_mode
 
@@ -32,6 +32,10 @@ def round_dots(style: Style) -> bool:
     return style.dots == "round" and style.tone != "plain"
 
 
+# The defines of style_defines that lib/dot_tone.glsl reads: the dot passes get them too.
+TONE_DEFINES = ("DOT_FINEST_PIXELS", "DOT_DENSEST_SPACING", "DOT_FINER_FROM", "DOT_TONE_PHASES")
+
+
 def style_defines(style: Style) -> dict[str, object]:
     """Compile-time switches for a style, shared by every pass that shades and stipples."""
     aa, count = aa_mode(style.aa)
@@ -45,6 +49,7 @@ def style_defines(style: Style) -> dict[str, object]:
         "DOT_FINEST_PIXELS": FINEST_CELL_PIXELS if dots else None,
         "DOT_DENSEST_SPACING": DENSEST_SPACING if dots else None,
         "DOT_FINER_FROM": FINER_COPIES_FROM if dots else None,
+        "DOT_TONE_PHASES": calibration.PHASES if dots else None,
         # texel dots that keep their size on the page (lib/noise.glsl)
         "NOISE_SCREEN": (style.dots == "texel" and style.dot_scaling == "screen"
                          and style.noise_scale is None and style.tone != "plain"),

@@ -146,7 +146,7 @@ def encode_points(kind: str, seed: int) -> bytes:
 
 def encode_dot_table(kind: str, seed: int, dot_pixels: float) -> bytes:
     """The tone calibration of point set ``kind``/``seed`` measured for dots of ``dot_pixels``,
-    one of ``calibration.SIZES`` ([tilt, cover] float32, ``calibration.measured_table``); the
+    one of ``calibration.SIZES`` ([phase and tilt, cover] float32, ``measured_table``); the
     page interpolates between two of them as ``calibration.density_table`` does. Measuring a
     table that is neither shipped nor cached draws through the GL context: call it on the
     thread that owns it."""

@@ -110,7 +110,7 @@ def viewer_schema() -> dict[str, Any]:
     from ..calibration import SIZES
     from ..passes.dots import BORDER, EMPTY, THIN_ROUNDS, TILE_ROOM
     from ..passes.shading import (DENSEST_SPACING, FINER_COPIES_FROM, FINEST_CELL_PIXELS,
-                                  lattice_rotation)
+                                  TONE_DEFINES, lattice_rotation)
     from ..pointset import CELLS
     from ..passes.volume_pass import MAX_RANGES
     from ..render import ZOOM_IN_ROOM
@@ -134,6 +134,8 @@ def viewer_schema() -> dict[str, Any]:
             # rounds, the share of a tile's room proposals may fill
             "DOT_BORDER": BORDER, "DOT_EMPTY": EMPTY, "THIN_ROUNDS": THIN_ROUNDS,
             "TILE_ROOM": TILE_ROOM,
+            # passes/shading.py: the style's defines the dot passes get for lib/dot_tone.glsl
+            "TONE_DEFINES": list(TONE_DEFINES),
             # passes/shading.py lattice_rotation, row-major; what render.py dot_cell picks the
             # finest cells from: the point set's cells per period, the finest spacing searched
             # (in pixels, and in dot diameters for large dots), the headroom for closer views;

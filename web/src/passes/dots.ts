@@ -10,7 +10,7 @@ import * as THREE from "three";
 import { invert, transpose3, upper3, type Framing } from "../camera";
 import { schema } from "../schema";
 import { makeMaterial, setUniforms, type Defines } from "../shaders";
-import { Drawable, fullscreenTriangle, mat3, mat4, sharedTarget } from "./common";
+import { Drawable, fullscreenTriangle, mat3, mat4, pixelWorld, sharedTarget } from "./common";
 import { viewUniforms } from "./silhouette";
 import type { GBuffer } from "./gbuffer";
 
@@ -100,8 +100,11 @@ export class DotPasses {
       minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter,
     });
     this.records.texture.colorSpace = THREE.NoColorSpace;
+    // and the style's defines lib/dot_tone.glsl reads (passes/shading.py TONE_DEFINES)
+    const tone = Object.fromEntries(schema.constants.TONE_DEFINES.map(
+      (name) => [name, options.searchDefines[name]]));
     const defines = { DOT_TILE: this.tile, TONE_THREE: options.threeTone,
-                      DOTS_UNTHINNED: !options.thinned };
+                      DOTS_UNTHINNED: !options.thinned, ...tone };
     const pass = (shader: string, extra: Record<string, boolean> = {}, depth = false,
                   depthWrite = false) =>
       new Drawable(fullscreenTriangle(), makeMaterial(shader, { ...defines, ...extra },
@@ -172,8 +175,11 @@ export class DotPasses {
   }
 
   // dots.py _pixel_values: what lib/view_position.glsl needs to place a pixel's point and ray
+  // what lib/view_position.glsl needs to place a pixel's surface point and ray, and
+  // lib/dot_tone.glsl the object units it spans
   private pixelValues(framing: Framing): Record<string, unknown> {
     return { u_target_size: new THREE.Vector2(this.size[0], this.size[1]),
+             u_pixel_world: new THREE.Vector2(...pixelWorld(framing.projection, this.size[1])),
              ...viewUniforms(framing.projection) };
   }
 
@@ -209,9 +215,10 @@ export class DotPasses {
     });
   }
 
-  // each tile's dots from the search's records; ``framing`` the search's, for each tile's ray
+  // each tile's dots from the search's records; ``framing`` the search's, for each tile's ray,
+  // and ``cell`` its finest cells (common.ts DotScale), for the tone's level phase
   renderCompact(renderer: THREE.WebGLRenderer, gbuffer: GBuffer, framing: Framing,
-                density: THREE.Texture, box: Box | null): void {
+                cell: number, density: THREE.Texture, box: Box | null): void {
     const gl = renderer.getContext() as WebGL2RenderingContext;
     for (const target of [this.ping, this.pong]) {
       // every tile outside the box must read as empty to the passes after
@@ -225,7 +232,7 @@ export class DotPasses {
     renderer.clear(false, true, false);
     this.draw(renderer, this.compact, this.masked(renderer, this.ping), this.tileBox(box), {
       ...this.toneValues(density), t_colour: this.records.texture, t_normal: gbuffer.normal,
-      ...this.pixelValues(framing),
+      ...this.pixelValues(framing), u_cell: cell,
     });
   }
 

@@ -31,7 +31,11 @@ void main() {
     vec4 normal = texelFetch(t_normal, middle, 0);
     float tilt = abs(dot(view_ray(middle, abs(normal.a)), normal.xyz))
                * inversesqrt(max(dot(normal.xyz, normal.xyz), 1.0e-12));
-    float wanted = dots_wanted(texelFetch(t_colour, middle, 0).r, tilt);
+    // (how much closer than the finest cells: 0 wherever the search runs without its
+    // close-up copies, render.py close_up)
+    float pixel_world = pixel_span(abs(normal.a));
+    float wanted = dots_wanted(texelFetch(t_colour, middle, 0).r, tilt, pixel_world,
+                               octaves_closer(pixel_world));
     float thinning = thinning_distance(wanted) / u_dot_diameter;
     uvec4 kept = uvec4(DOT_EMPTY);
     for (int y = -1; y <= DOT_TILE; ++y) {

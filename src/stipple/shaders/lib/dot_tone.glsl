@@ -3,8 +3,11 @@
 
 #include "lib/dot_format.glsl"
 
-uniform sampler2D t_dot_density;  // dots per disc area for (cover, tilt): the tone calibration
+uniform sampler2D t_dot_density;  // dots per disc area for (cover, tilt) at each of
+                                  // DOT_TONE_PHASES phases, then over all: the calibration
 uniform float u_dot_diameter;     // pixels
+uniform float u_cell;             // object units of a level-0 cell of the point set
+uniform vec2 u_pixel_world;       // object units one pixel spans at view depth z: x + y z
 
 const float EMPTY_SHADE = 0.985;  // from here on: paper
 const float SOLID_SHADE = 0.02;   // below: solid ink (dots would cover it all but specks)
@@ -40,18 +43,57 @@ float dot_cover(float shade) {
 #endif
 }
 
-// Dots per disc area (lambda = density * pi r^2) that cover ``cover`` of the area on a surface
-// at ``tilt`` (|n . view|), from the calibration measured on this very point set
-// (stipple/calibration.py).
-float dots_per_area(float cover, float tilt) {
-    vec2 size = vec2(textureSize(t_dot_density, 0));
-    vec2 uv = (vec2(cover, tilt) * (size - 1.0) + 0.5) / size;
-    return texture(t_dot_density, uv).r;
+const int MAX_FINER_COPIES = 12;  // close-ups: copies down to 1/4096 of the set's scale
+
+// The object units a pixel at view depth ``view_depth`` spans (held off zero for the paper a
+// tile's middle may be on, at depth 0).
+float pixel_span(float view_depth) {
+    return max(u_pixel_world.x + u_pixel_world.y * view_depth, 1.0e-20);
 }
 
-// The dots wanted per pixel on the page for ``shade`` at ``tilt``.
-float dots_wanted(float shade, float tilt) {
-    return dots_per_area(dot_cover(shade), tilt) / (0.7853982 * u_dot_diameter * u_dot_diameter);
+// How many octaves of scale a pixel spanning ``pixel_world`` is closer than the point set's
+// finest cells suit (0 where they do), from DOT_FINER_FROM of the densest spacing drawn: there
+// the search blends in copies of the set at finer scales (lib/dots.glsl).
+float octaves_closer(float pixel_world) {
+    float spacing = max(DOT_FINEST_PIXELS, DOT_DENSEST_SPACING * u_dot_diameter);
+    return clamp(log2(u_cell / (DOT_FINER_FROM * spacing * pixel_world)), 0.0,
+                 float(MAX_FINER_COPIES));
+}
+
+// Where within an octave of scale the point set's cells fall on a pixel spanning
+// ``pixel_world``, 0..1: the levels repeat every octave, but what a tone draws is not quite the
+// same at every phase of them (the share of a level's points it takes runs from an eighth to
+// all), so the calibration is measured at several (calibration.py level_phase).
+float level_phase(float pixel_world) {
+    return fract(log2(u_cell / pixel_world));
+}
+
+// Dots per disc area (lambda = density * pi r^2) that cover ``cover`` of the area on a surface
+// at ``tilt`` (|n . view|), from the calibration measured on this very point set
+// (stipple/calibration.py). Its rows are DOT_TONE_PHASES + 1 blocks of tilts: the tables at
+// the level phases, read at the two either side of ``phase`` (they wrap around), and the one
+// over all phases, which close-ups take (``closer`` octaves past the finest cells, mixed over
+// the first octave): their copies of the set mix two phases' points.
+float dots_per_area(float cover, float tilt, float phase, float closer) {
+    vec2 size = vec2(textureSize(t_dot_density, 0));
+    float tilts = size.y / float(DOT_TONE_PHASES + 1);
+    float at = phase * float(DOT_TONE_PHASES);
+    float below = floor(at);
+    float above = mod(below + 1.0, float(DOT_TONE_PHASES));
+    float u = (cover * (size.x - 1.0) + 0.5) / size.x;
+    float row = tilt * (tilts - 1.0) + 0.5;
+    float lower = texture(t_dot_density, vec2(u, (below * tilts + row) / size.y)).r;
+    float upper = texture(t_dot_density, vec2(u, (above * tilts + row) / size.y)).r;
+    float overall = texture(t_dot_density,
+                            vec2(u, (float(DOT_TONE_PHASES) * tilts + row) / size.y)).r;
+    return mix(mix(lower, upper, at - below), overall, min(closer, 1.0));
+}
+
+// The dots wanted per pixel on the page for ``shade`` at ``tilt``, on a pixel spanning
+// ``pixel_world`` that is ``closer`` octaves past the finest cells (octaves_closer).
+float dots_wanted(float shade, float tilt, float pixel_world, float closer) {
+    return dots_per_area(dot_cover(shade), tilt, level_phase(pixel_world), closer)
+         / (0.7853982 * u_dot_diameter * u_dot_diameter);
 }
 
 

@@ -33,9 +33,8 @@ uniform sampler3D t_points;         // RGBA8: position in the cell (xyz), rank w
 uniform mat4 u_lattice_to_clip;    // the point set's axes (object units) -> clip space
 uniform vec2 u_screen_size;         // pixels of the target the scene pass draws
 uniform vec4 u_eye;                 // object space: the eye (w = 1), or the unit view direction (w = 0)
-uniform vec2 u_pixel_world;         // object units one pixel spans at view depth z: x + y z
 uniform mat3 u_lattice;             // object axes -> point-set axes (a generic rotation)
-uniform float u_cell;               // object units of a level-0 cell
+// u_cell and u_pixel_world: lib/dot_tone.glsl
 uniform float u_dot_capacity;       // dots per pixel the tiles of passes/dots.py hold with room
 
 // DOT_CELLS (cells per side of one period of the point set) and DOT_LEVELS (its grids, DOT_CELLS^3
@@ -49,7 +48,6 @@ uniform float u_dot_capacity;       // dots per pixel the tiles of passes/dots.p
 const float SLAB_RATIO = 0.6;         // slab thickness over the spacing of the points drawn
 const float MAX_SLAB_CELLS = 1.5;     // the walk along the slab covers this many cells
 const int SEARCH_STEPS = 6;           // cells walked along the ray
-const int MAX_FINER_COPIES = 12;      // copies down to 1/4096 of the set's scale
 const float MIN_FACING = 0.05;        // the slab along grazing rays is held at 20 times its depth
 
 // One cell of the search: the cell's point becomes this pixel's record if it is the most needed
@@ -195,7 +193,14 @@ vec3 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,
     // on the page and what the calibration's orthographic quads are measured at. (The tilt to
     // the optical axis, |normal.z|, overstates it towards the outline of a perspective view:
     // a sphere drawn at 12 px had up to 0.02 too little ink from it.)
-    float wanted = dots_wanted(shade, tilt);
+    float pixel_world = pixel_span(view_depth);
+    // Close-ups (below): how many octaves closer than the finest cells suit
+#if defined DOT_FINER_COPIES
+    float closer = octaves_closer(pixel_world);
+#else
+    float closer = 0.0;
+#endif
+    float wanted = dots_wanted(shade, tilt, pixel_world, closer);
     // Propose more dots than wanted for the thinning to pick from (dots/thin.glsl), as far as
     // the tiles have room: never fewer as the tone darkens (more proposals, a shorter thinning
     // distance), so the ink rises with the dots wanted and the calibration can invert it.
@@ -205,7 +210,6 @@ vec3 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,
     float excess = dot_excess(wanted);
 #endif
     float density = wanted * clamp(u_dot_capacity / wanted, 1.0, excess);
-    float pixel_world = u_pixel_world.x + u_pixel_world.y * view_depth;
     // Close-ups: the renderer sizes the cells for views up to ZOOM_IN_ROOM closer than the
     // default framing (render.py dot_cell); closer still, the densest spacing would need more
     // points than the set holds, and a thicker slab (which the calibration has not seen, and
@@ -217,13 +221,6 @@ vec3 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,
     // has none left, and the finer one alone is at the scale the coarser drew at its start.
     // The copies are held by parity (even, odd), so each one's share varies smoothly over the
     // page, as the slope below needs.
-    float spacing = max(DOT_FINEST_PIXELS, DOT_DENSEST_SPACING * u_dot_diameter);
-#if defined DOT_FINER_COPIES
-    float closer = clamp(log2(u_cell / (DOT_FINER_FROM * spacing * pixel_world)), 0.0,
-                         float(MAX_FINER_COPIES));
-#else
-    float closer = 0.0;
-#endif
     float octave = floor(closer);
     int coarse = int(octave);
     bool coarse_even = (coarse & 1) == 0;
