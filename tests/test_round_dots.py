@@ -117,6 +117,21 @@ def test_the_tone_holds_at_every_dot_size(gl, sphere, dot_size):
         assert abs(brightness[region].mean() - shade) <= 0.02, (dot_size, shade)
 
 
+def test_dark_tones_of_small_dots_hold_at_every_phase_of_the_levels(gl, sphere):
+    """An orthographic sphere takes one phase of the point set's levels all over; six scales
+    over an octave take six. The share of a level's points the darkest tones draw runs from an
+    eighth to all over the octave, so the calibration keeps tables for four phases
+    (calibration.py): with one table for all of them, 3 px dots at I = 0.1 to 0.3 were off by
+    up to 0.035 (measured: 0.022 now)."""
+    for zoom in np.geomspace(0.9, 1.8, 7)[:-1]:
+        for shade in (0.1, 0.2, 0.3):
+            brightness, mask = picture(sphere, 400, **constant(shade, dot_size=3,
+                                                                zoom=float(zoom),
+                                                                projection="ortho"))
+            error = brightness[interior(mask, 8)].mean() - shade
+            assert abs(error) <= 0.025, (zoom, shade, error)
+
+
 def test_blue_dots_give_the_tone_more_evenly_than_white_dots(gl, sphere):
     errors = {}
     for noise in ("blue", "white"):
