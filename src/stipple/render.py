@@ -28,7 +28,8 @@ from .io.mesh import MeshData, load_mesh
 from .options import length_to_pixels
 from .passes.dots import tile_capacity, tile_size
 from .passes.gbuffer import GBuffer
-from .passes.shading import (DotScale, bind_dots, round_dots, screen_texel_uniforms,
+from .passes.shading import (DENSEST_SPACING, FINER_COPIES_FROM, FINEST_CELL_PIXELS, DotScale,
+                             bind_dots, pixel_world, round_dots, screen_texel_uniforms,
                              style_defines)
 from .passes.surface_pass import SurfacePass
 from .progress import Progress, progress_for
@@ -153,16 +154,12 @@ def dot_cell(framing, centre: np.ndarray, radius: float, height: int,
 
 def densest_spacing(dot_pixels: float) -> float:
     """The finest spacing the round-dot search draws, in pixels (shaders/lib/dots.glsl)."""
-    from .passes.shading import DENSEST_SPACING, FINEST_CELL_PIXELS
-
     return max(FINEST_CELL_PIXELS, DENSEST_SPACING * dot_pixels)
 
 
 def nearest_pixel_world(framing, centre: np.ndarray, radius: float, height: int) -> float:
     """The object units a pixel spans at the nearest depth the bounding sphere reaches (from
     its centre's depth, so whichever way the view turns): the smallest of any pixel's."""
-    from .passes.shading import pixel_world
-
     base, per_depth = pixel_world(framing.projection, height)
     depth = -(framing.model_view @ np.append(np.asarray(centre, dtype=np.float64), 1.0))[2]
     return base + per_depth * max(depth - radius, framing.near)
@@ -174,8 +171,6 @@ def close_up(framing, centre: np.ndarray, radius: float, height: int, dot_pixels
     copies of the point set (level-0 cells of ``cell`` over FINER_COPIES_FROM of the densest
     spacing): then its close-up variant runs (DOT_FINER_COPIES, shaders/lib/dots.glsl), which
     draws exactly the same dots wherever no pixel is."""
-    from .passes.shading import FINER_COPIES_FROM
-
     world = nearest_pixel_world(framing, centre, radius, height)
     return cell > FINER_COPIES_FROM * densest_spacing(dot_pixels) * world
 

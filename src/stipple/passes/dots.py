@@ -36,6 +36,7 @@ from ..gpu import units
 from ..gpu.programs import column_major, program, set_uniforms
 from .fullscreen import FullscreenTriangle
 from .gbuffer import GBuffer
+from .shading import TONE_DEFINES, pixel_world
 from .silhouette_pass import view_uniforms
 
 EMPTY = 0xFFFFFFFF
@@ -100,8 +101,6 @@ class DotPasses:
                                      depth_attachment=self.tile_depth)
             target.depth_mask = False
             self.targets[("round", id(texture))] = target
-        from .shading import TONE_DEFINES
-
         self.search_defines = {**(search_defines or {}), "FULLSCREEN_FAR": True}
         defines = {"DOT_TILE": self.tile, "TONE_THREE": three_tone,
                    "DOTS_UNTHINNED": not thinned,
@@ -144,8 +143,6 @@ class DotPasses:
     def _pixel_values(self, framing) -> dict:
         """What shaders/lib/view_position.glsl needs to place a pixel's surface point and ray,
         and lib/dot_tone.glsl the object units it spans."""
-        from .shading import pixel_world
-
         return {"u_target_size": tuple(float(v) for v in self.size),
                 "u_pixel_world": pixel_world(framing.projection, self.size[1]),
                 **view_uniforms(framing.projection)}

@@ -133,7 +133,8 @@ def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], scale: Do
               capacity: float, density) -> None:
     """Bind what the round-dot search (lib/dots.glsl) reads for one view on a ``size`` target;
     ``capacity``: the dots per pixel the dot passes hold; ``density``: the tone calibration's
-    texture."""
+    texture. (The object units a pixel spans come with the dot passes' own uniforms,
+    passes/dots.py ``_pixel_values``: the compaction reads them too.)"""
     from ..pointset import point_texture
 
     point_texture(ctx, style.noise, style.seed).use(units.POINTS)
@@ -154,7 +155,6 @@ def bind_dots(ctx, prog, style: Style, framing, size: tuple[int, int], scale: Do
         "u_lattice_to_clip": column_major(framing.projection @ model_view @ lattice_to_object),
         "u_screen_size": (float(size[0]), float(size[1])),
         "u_eye": tuple(float(v) for v in eye),
-        "u_pixel_world": pixel_world(framing.projection, size[1]),
         "u_lattice": column_major(lattice_rotation()),
         "u_dot_diameter": float(scale.pixels),
         "u_dot_capacity": float(capacity),

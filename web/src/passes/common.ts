@@ -121,7 +121,8 @@ export function screenTexelUniforms(framing: Framing, size: [number, number], te
 export interface DotScale { pixels: number; cell: number }
 
 // passes/shading.py bind_dots: what the round-dot search (lib/dots.glsl) reads for one view on
-// a ``size`` target; ``capacity``: the dots per pixel the dot passes hold
+// a ``size`` target; ``capacity``: the dots per pixel the dot passes hold (the object units a
+// pixel spans come with the dot passes' own uniforms, dots.ts pixelValues)
 export function dotUniforms(framing: Framing, size: [number, number], scale: DotScale,
                             capacity: number, textures: DotTextures): Record<string, unknown> {
   const inverse = invert(framing.modelView);
@@ -144,7 +145,6 @@ export function dotUniforms(framing: Framing, size: [number, number], scale: Dot
                                      latticeToObject)),
     u_screen_size: new THREE.Vector2(size[0], size[1]),
     u_eye: eye,
-    u_pixel_world: new THREE.Vector2(...pixelWorld(framing.projection, size[1])),
     u_lattice: mat3(r),
     u_dot_diameter: scale.pixels,
     u_dot_capacity: capacity,

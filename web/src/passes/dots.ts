@@ -174,9 +174,8 @@ export class DotPasses {
     return made.target;
   }
 
-  // dots.py _pixel_values: what lib/view_position.glsl needs to place a pixel's point and ray
-  // what lib/view_position.glsl needs to place a pixel's surface point and ray, and
-  // lib/dot_tone.glsl the object units it spans
+  // dots.py _pixel_values: what lib/view_position.glsl needs to place a pixel's surface point
+  // and ray, and lib/dot_tone.glsl the object units it spans
   private pixelValues(framing: Framing): Record<string, unknown> {
     return { u_target_size: new THREE.Vector2(this.size[0], this.size[1]),
              u_pixel_world: new THREE.Vector2(...pixelWorld(framing.projection, this.size[1])),

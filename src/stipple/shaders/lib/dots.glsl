@@ -189,10 +189,6 @@ vec3 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,
     vec3 object_normal = normalize(u_view_to_object * normal);
     float tilt = abs(dot(ray, object_normal));  // |n . ray|
     vec4 plane = vec4(object_normal, max(tilt, MIN_FACING));
-    // The tone's dots at the tilt to this pixel's own ray, which is what squashes the points
-    // on the page and what the calibration's orthographic quads are measured at. (The tilt to
-    // the optical axis, |normal.z|, overstates it towards the outline of a perspective view:
-    // a sphere drawn at 12 px had up to 0.02 too little ink from it.)
     float pixel_world = pixel_span(view_depth);
     // Close-ups (below): how many octaves closer than the finest cells suit
 #if defined DOT_FINER_COPIES
@@ -200,6 +196,10 @@ vec3 dot_record(vec3 object_pos, vec3 normal, float shade, float view_depth,
 #else
     float closer = 0.0;
 #endif
+    // The tone's dots at the tilt to this pixel's own ray, which is what squashes the points
+    // on the page and what the calibration's orthographic quads are measured at. (The tilt to
+    // the optical axis, |normal.z|, overstates it towards the outline of a perspective view:
+    // a sphere drawn at 12 px had up to 0.02 too little ink from it.)
     float wanted = dots_wanted(shade, tilt, pixel_world, closer);
     // Propose more dots than wanted for the thinning to pick from (dots/thin.glsl), as far as
     // the tiles have room: never fewer as the tone darkens (more proposals, a shorter thinning
