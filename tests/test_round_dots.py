@@ -122,14 +122,15 @@ def test_dark_tones_of_small_dots_hold_at_every_phase_of_the_levels(gl, sphere):
     over an octave take six. The share of a level's points the darkest tones draw runs from an
     eighth to all over the octave, so the calibration keeps tables for four phases
     (calibration.py): with one table for all of them, 3 px dots at I = 0.1 to 0.3 were off by
-    up to 0.035 (measured: 0.022 now)."""
+    up to 0.035 (measured: 0.016 now, measured at the tables' own phases; 0.022 at phases a
+    little off them)."""
     for zoom in np.geomspace(0.9, 1.8, 7)[:-1]:
         for shade in (0.1, 0.2, 0.3):
             brightness, mask = picture(sphere, 400, **constant(shade, dot_size=3,
                                                                 zoom=float(zoom),
                                                                 projection="ortho"))
             error = brightness[interior(mask, 8)].mean() - shade
-            assert abs(error) <= 0.025, (zoom, shade, error)
+            assert abs(error) <= 0.02, (zoom, shade, error)
 
 
 def test_blue_dots_give_the_tone_more_evenly_than_white_dots(gl, sphere):
@@ -282,18 +283,21 @@ def test_a_zoom_changes_the_blurred_picture_less_than_the_papers_dots(gl):
 @pytest.mark.parametrize("dot_size", [4, 12])
 def test_the_tone_holds_in_close_ups(gl, dot_size):
     """Closer than the point set's cells are sized for (render.py ZOOM_IN_ROOM), the search
-    blends in copies of the set at 1/2, 1/4, ... of its scale (lib/dots.glsl); the zooms fall
-    at several phases of that blend. (A thicker slab made up for the missing points before:
-    up to 0.1 too much ink at zoom 5 to 7, and from zoom 11 on far too little, 0.57 short at
-    zoom 16 and I = 0.2 with 4 px dots. Now the largest error is 0.023; at zoom 1 to 2 the
-    same quads measure up to 0.024: they hold few dots.)"""
-    for zoom in (3.0, 5.0, 7.0, 11.0, 16.0, 24.0):
-        for shade in (0.2, 0.5, 0.8):
+    blends in copies of the set at 1/2, 1/4, ... of its scale (lib/dots.glsl): six zooms over
+    one octave take six phases of that blend, and two more lie octaves on. (A thicker slab
+    made up for the missing points before: up to 0.1 too much ink at zoom 5 to 7, and 0.57
+    short at zoom 16 and I = 0.2 with 4 px dots. One table over all phases for close-ups left
+    up to 0.029 at dense tones, where the ink swings with the blend; the close-up phase tables
+    of calibration.py hold it to 0.012 with 4 px dots and 0.017 with 12 px, against 0.028 and
+    0.029.)"""
+    for zoom in (*np.geomspace(4.0, 8.0, 7)[:-1], 13.0, 24.0):
+        for shade in (0.1, 0.3, 0.5, 0.7, 0.9):
             brightness, mask = picture(tilted_quad(30), 400,
-                                       **constant(shade, dot_size=dot_size, zoom=zoom,
+                                       **constant(shade, dot_size=dot_size, zoom=float(zoom),
                                                   projection="ortho"))
             region = interior(mask, dot_size + 4)
-            assert abs(brightness[region].mean() - shade) <= 0.03, (zoom, shade)
+            error = brightness[region].mean() - shade
+            assert abs(error) <= 0.02, (zoom, shade, error)
 
 
 def test_only_close_ups_run_the_search_that_blends_in_finer_copies(gl, monkeypatch):

@@ -7,10 +7,21 @@ point set in use: flat quads at several tilts and scales are drawn through the r
 with a table that asks every pixel for the same ``lambda``, the ink is measured, and the curve
 is inverted. The result maps (ink wanted, tilt |n . v|) to the ``lambda`` the shader aims for
 (shaders/lib/dot_tone.glsl, ``dots_per_area``), at ``PHASES`` phases of the point set's levels
-within an octave of scale, and over all of them: the levels repeat every octave, but the share
-of a level's points a tone takes runs from an eighth to all over it, and dense tones of small
-dots drew up to 0.035 more or less ink with the phase when one table served them all. Close-ups,
-whose copies of the set mix points of two phases, take the table over all.
+within an octave of scale: the levels repeat every octave, but the share of a level's points a
+tone takes runs from an eighth to all over it, and dense tones of small dots drew up to 0.035
+more or less ink with the phase when one table served them all.
+
+Close-ups (past the finest cells, where the search blends in copies of the set at 1/2, 1/4, ...
+of its scale) have ``CLOSE_PHASES`` tables of their own, at phases of the blend within its
+octave: there the ink of a tone swings with how far the finer copy has blended in, by up to
+0.03 over a fifth of an octave at dense tones, which a table over all phases left in the
+picture. Everything a close-up draws repeats from one octave to the next (the copies are the
+same set at scales a power of two apart), so one octave measured serves them all.
+
+Each table is measured at zooms whose phases are its own, so the shader's interpolation between
+two phases reads what was measured at each; and the curves are inverted with a monotone cubic
+in log lambda, which follows the bend of the ink curve between the measured lambdas (a chord
+there put dense tones up to 0.015 dark).
 
 A table depends on the dot size only through rasterisation, so it is measured for a few sizes
 (``SIZES``) and interpolated in log size between them. Tables are cached on disk beside the
@@ -35,7 +46,11 @@ LAMBDAS = np.geomspace(0.01, 6.0, 32)
 SIZES = (2.0, 3.0, 4.0, 6.0, 9.0, 14.0)  # dot diameters measured; larger ones use the last
 ZOOMS = (1.0, 2 ** 0.25, 2 ** 0.5, 2 ** 0.75)  # an octave of scale: every level phase
 PHASES = len(ZOOMS)  # the level phases of a table, 0, 1/PHASES, ...: one per zoom measured
-VERSION = 9  # bumped with any change to the dot passes that changes the ink they draw
+# close-ups: zooms over an octave past the finest cells (the search blends in a finer copy from
+# zoom 1.7 to 3.4 of a quad's default framing on, as the cells fall), one per phase of the blend
+CLOSE_PHASES = 8
+CLOSE_ZOOMS = tuple(4.0 * 2.0 ** (k / CLOSE_PHASES) for k in range(CLOSE_PHASES))
+VERSION = 10  # bumped with any change to the dot passes that changes the ink they draw
 
 
 def level_phase(cell: float, pixel_world: float) -> float:
@@ -44,10 +59,20 @@ def level_phase(cell: float, pixel_world: float) -> float:
     return float(np.log2(cell / pixel_world) % 1.0)
 
 
+def close_phase(cell: float, pixel_world: float, dot_pixels: float) -> float:
+    """Where within its octave the blend of two copies of the set lies in a close-up, 0..1: the
+    fraction of ``octaves_closer`` (shaders/lib/dot_tone.glsl)."""
+    from .passes.shading import FINER_COPIES_FROM
+    from .render import densest_spacing
+
+    spacing = FINER_COPIES_FROM * densest_spacing(dot_pixels) * pixel_world
+    return float(np.log2(cell / spacing) % 1.0)
+
+
 def table_shape() -> tuple[int, int]:
-    """A table's rows (PHASES + 1 blocks of the TILTS: each phase's, then the one over all)
-    and columns (the covers)."""
-    return (PHASES + 1) * len(TILTS), COVER_STEPS
+    """A table's rows (PHASES blocks of the TILTS, one for each level phase, then CLOSE_PHASES
+    blocks, one for each phase of a close-up's blend) and columns (the covers)."""
+    return (PHASES + CLOSE_PHASES) * len(TILTS), COVER_STEPS
 
 
 def poisson_table() -> np.ndarray:
@@ -82,11 +107,13 @@ def _tilted_quad(tilt: float):
 
 
 def measure_ink(kind: str, seed: int, dot_pixels: float, *, size: int | None = None,
-                lambdas=LAMBDAS, tilts=TILTS, zooms=ZOOMS,
+                lambdas=LAMBDAS, tilts=TILTS, zooms=ZOOMS, close: bool = False,
                 **style) -> tuple[np.ndarray, np.ndarray]:
     """([tilt, zoom, lambda] the ink drawn on flat quads when every pixel asks for ``lambda``
-    dots per disc area, [tilt, zoom] the level phase of each), over ``zooms`` (an octave of the
-    point set's levels)."""
+    dots per disc area, [tilt, zoom] the phase of each), over ``zooms`` (an octave of scale,
+    equally spaced in log zoom): the level phase, or with ``close`` (zooms past the finest
+    cells) the phase of the close-up's blend. The zooms are scaled down together by less than
+    their spacing, so that the phases fall on 0, 1/n, 2/n, ... for n zooms."""
     from .camera import Camera, frame
     from .metrics import ink_fraction
     from .passes.shading import pixel_world
@@ -94,34 +121,49 @@ def measure_ink(kind: str, seed: int, dot_pixels: float, *, size: int | None = N
 
     # room for a few thousand dots of the densest tone: each phase's table rests on one render
     side = size or int(min(max(48 * dot_pixels, 256), 768))
+    margin = int(side * 0.12) + int(np.ceil(dot_pixels))  # the quad's middle
     ink = np.zeros((len(tilts), len(zooms), len(lambdas)))
     phases = np.zeros((len(tilts), len(zooms)))
+
+    def quad_renderer(mesh, fill: float, zoom: float, lam: float):
+        camera = Camera(size=(side, side), projection="ortho", zoom=zoom * fill)
+        chosen, camera = resolve(None, camera, dots="round", noise=kind, seed=seed,
+                                 dot_size=dot_pixels, tone="stipple", ambient=0.5,
+                                 diffuse=0.0, silhouettes=False, **style)
+        renderer = SurfaceRenderer(mesh, chosen, camera)
+        # the cells of a quad filling the view at the octave's start, as those of any object
+        # at its default framing (not of the long quad's far larger bounding sphere, which
+        # would put every tilt beyond the cells' range)
+        reference = frame(camera.replace(zoom=fill), renderer.centre, renderer.radius)
+        renderer.dot_cell = dot_cell(reference, renderer.centre, renderer.radius,
+                                     renderer.picture_size[1], renderer.dot_pixels)
+        renderer.dot_table = constant_table(float(lam))
+        return renderer
+
+    def phase(renderer) -> float:
+        world, _ = pixel_world(renderer.gbuffer_framing.projection, renderer.render_size[1])
+        if close:
+            return close_phase(renderer.dot_cell, world, dot_pixels)
+        return level_phase(renderer.dot_cell, world)
+
     for i, tilt in enumerate(tilts):
         mesh = _tilted_quad(float(tilt))
         # the framing fits the long quad's bounding sphere; the quad looks square: fill with it
         fill = 1.25 * np.sqrt(1.0 + 1.0 / max(float(tilt), 0.1) ** 2)
+        probe = quad_renderer(mesh, fill, zooms[0], 1.0)
+        try:
+            first = phase(probe)
+        finally:
+            probe.release()
+        count = len(zooms)
+        shift = 2.0 ** (-((first * count) % 1.0) / count)
         for k, zoom in enumerate(zooms):
-            camera = Camera(size=(side, side), projection="ortho", zoom=zoom * fill)
-            chosen, camera = resolve(None, camera, dots="round", noise=kind, seed=seed,
-                                     dot_size=dot_pixels, tone="stipple", ambient=0.5,
-                                     diffuse=0.0, silhouettes=False, **style)
-            margin = int(side * 0.12) + int(np.ceil(dot_pixels))  # the quad's middle
             for j, lam in enumerate(lambdas):
-                renderer = SurfaceRenderer(mesh, chosen, camera)
+                renderer = quad_renderer(mesh, fill, zoom * shift, lam)
                 try:
-                    # the cells of a quad filling the view at the octave's start, as those of
-                    # any object at its default framing (not of the long quad's far larger
-                    # bounding sphere, which would put every tilt beyond the cells' range)
-                    reference = frame(camera.replace(zoom=fill), renderer.centre,
-                                      renderer.radius)
-                    renderer.dot_cell = dot_cell(reference, renderer.centre, renderer.radius,
-                                                 renderer.picture_size[1], renderer.dot_pixels)
-                    renderer.dot_table = constant_table(float(lam))
                     renderer.draw()
                     picture = np.asarray(renderer.read())
-                    world, _ = pixel_world(renderer.gbuffer_framing.projection,
-                                           renderer.render_size[1])
-                    phases[i, k] = level_phase(renderer.dot_cell, world)
+                    phases[i, k] = phase(renderer)
                 finally:
                     renderer.release()
                 region = np.zeros(picture.shape, bool)
@@ -132,32 +174,45 @@ def measure_ink(kind: str, seed: int, dot_pixels: float, *, size: int | None = N
 
 def invert(ink: np.ndarray, lambdas=LAMBDAS) -> np.ndarray:
     """[row, cover]: for each row of ``ink`` [row, lambda], the lambda whose measured ink is
-    each cover of 0..1 (the measured curve made monotone, and held at its ends)."""
+    each cover of 0..1: the measured curve made monotone and interpolated by a monotone cubic
+    in log lambda (towards no ink linearly, to none at none; held at the last lambda above the
+    most ink measured)."""
+    from scipy.interpolate import PchipInterpolator
+
     cover = np.linspace(0.0, 1.0, COVER_STEPS)
+    log_lambdas = np.log(np.asarray(lambdas, dtype=np.float64))
     table = np.empty((ink.shape[0], COVER_STEPS), dtype=np.float32)
     for i, row in enumerate(ink):
         rising = np.maximum.accumulate(row)
-        rising = rising + np.arange(len(rising)) * 1e-9  # strictly increasing for interp
-        lam = np.interp(cover, np.concatenate([[0.0], rising]),
-                        np.concatenate([[0.0], lambdas]))
+        rising = rising + np.arange(len(rising)) * 1e-9  # strictly increasing
+        lam = np.where(cover < rising[0], lambdas[0] * cover / max(rising[0], 1e-9),
+                       lambdas[-1])
+        inside = (cover >= rising[0]) & (cover <= rising[-1])
+        lam[inside] = np.exp(PchipInterpolator(rising, log_lambdas)(cover[inside]))
         table[i] = lam
     return table
 
 
-def calibrate(kind: str, seed: int, dot_pixels: float) -> np.ndarray:
-    """The table of ``measure_ink``'s measurements: each zoom's curves inverted, then, for each
-    tilt and cover, the lambda at the phases 0, 1/PHASES, ... interpolated around the octave
-    between the zooms either side (their phases are as the framing of each quad falls); and
-    the curves averaged over the zooms, inverted."""
-    ink, phases = measure_ink(kind, seed, dot_pixels)
-    grid = np.arange(PHASES) / PHASES
-    table = np.empty((PHASES + 1, len(TILTS), COVER_STEPS), dtype=np.float32)
-    for i in range(len(TILTS)):
+def _phase_tables(ink: np.ndarray, phases: np.ndarray) -> np.ndarray:
+    """[phase, tilt, cover] from ``measure_ink``'s measurements: each zoom's curves inverted,
+    then placed at the phases 0, 1/n, ... (where the zooms were measured, to rounding; the
+    interpolation around the octave only takes up that rounding)."""
+    count = phases.shape[1]
+    grid = np.arange(count) / count
+    tables = np.empty((count, ink.shape[0], COVER_STEPS), dtype=np.float32)
+    for i in range(ink.shape[0]):
         per_zoom = invert(ink[i])  # [zoom, cover]
         for c in range(COVER_STEPS):
-            table[:PHASES, i, c] = np.interp(grid, phases[i], per_zoom[:, c], period=1.0)
-    table[PHASES] = invert(ink.mean(axis=1))
-    return table.reshape(table_shape())
+            tables[:, i, c] = np.interp(grid, phases[i], per_zoom[:, c], period=1.0)
+    return tables
+
+
+def calibrate(kind: str, seed: int, dot_pixels: float) -> np.ndarray:
+    """The table of ``measure_ink``'s measurements: PHASES level phases, then CLOSE_PHASES
+    phases of a close-up's blend (table_shape)."""
+    level = _phase_tables(*measure_ink(kind, seed, dot_pixels))
+    close = _phase_tables(*measure_ink(kind, seed, dot_pixels, zooms=CLOSE_ZOOMS, close=True))
+    return np.concatenate([level, close]).reshape(table_shape())
 
 
 def _file_name(kind: str, seed: int, dot_pixels: float) -> str:
@@ -167,8 +222,8 @@ def _file_name(kind: str, seed: int, dot_pixels: float) -> str:
 
 @lru_cache(maxsize=32)
 def measured_table(kind: str, seed: int, dot_pixels: float) -> np.ndarray:
-    """The table of one of the ``SIZES``: prebuilt, cached, or measured now (a few seconds,
-    said on stderr) and cached."""
+    """The table of one of the ``SIZES``: prebuilt, cached, or measured now (half a minute for
+    small dots to two minutes for the largest on llvmpipe, said on stderr) and cached."""
     name = _file_name(kind, seed, dot_pixels)
     prebuilt = resources.files("stipple").joinpath("data", name)
     if prebuilt.is_file():

@@ -33,7 +33,8 @@ def round_dots(style: Style) -> bool:
 
 
 # The defines of style_defines that lib/dot_tone.glsl reads: the dot passes get them too.
-TONE_DEFINES = ("DOT_FINEST_PIXELS", "DOT_DENSEST_SPACING", "DOT_FINER_FROM", "DOT_TONE_PHASES")
+TONE_DEFINES = ("DOT_FINEST_PIXELS", "DOT_DENSEST_SPACING", "DOT_FINER_FROM", "DOT_TONE_PHASES",
+                "DOT_CLOSE_PHASES")
 
 
 def style_defines(style: Style) -> dict[str, object]:
@@ -50,6 +51,7 @@ def style_defines(style: Style) -> dict[str, object]:
         "DOT_DENSEST_SPACING": DENSEST_SPACING if dots else None,
         "DOT_FINER_FROM": FINER_COPIES_FROM if dots else None,
         "DOT_TONE_PHASES": calibration.PHASES if dots else None,
+        "DOT_CLOSE_PHASES": calibration.CLOSE_PHASES if dots else None,
         # texel dots that keep their size on the page (lib/noise.glsl)
         "NOISE_SCREEN": (style.dots == "texel" and style.dot_scaling == "screen"
                          and style.noise_scale is None and style.tone != "plain"),

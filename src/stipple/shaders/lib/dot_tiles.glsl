@@ -18,9 +18,17 @@ const uint DOT_UNDECIDED = 0u;
 const uint DOT_KEPT = 1u;
 const uint DOT_DROPPED = 2u;
 
+// ``code``: the priority code (0 the most needed); ``thinning``: the distance in diameters.
+// The distance is rounded up or down by a threshold that each dot takes from its own priority
+// code (a golden-ratio sequence over the codes): rounded alike, the distances of all the tiles
+// of an evenly shaded surface moved by one step at once as the tone changed, and the ink with
+// them, in steps of up to 0.023 (4 px dots at 70 % ink) that the calibration's samples could not
+// follow. Rounded by each dot's own threshold, a step changes a share of the dots in step with
+// the tone, and the ink rises smoothly.
 uint pack_dot(float code, bool grey, float thinning, vec2 in_tile) {
     uvec2 position = uvec2(clamp(floor(in_tile / TILE * 128.0), 0.0, 127.0));
-    uint distance = uint(clamp(floor(thinning / DOT_THIN_MAX * 127.0 + 0.5), 0.0, 127.0));
+    float threshold = fract(code * 0.6180340 + 0.5);
+    uint distance = uint(clamp(floor(thinning / DOT_THIN_MAX * 127.0 + threshold), 0.0, 127.0));
     return (uint(code) << 24) | (uint(grey) << 23) | (distance << 16)
          | (position.y << 9) | (position.x << 2);
 }

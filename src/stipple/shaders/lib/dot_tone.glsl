@@ -4,7 +4,8 @@
 #include "lib/dot_format.glsl"
 
 uniform sampler2D t_dot_density;  // dots per disc area for (cover, tilt) at each of
-                                  // DOT_TONE_PHASES phases, then over all: the calibration
+                                  // DOT_TONE_PHASES level phases, then DOT_CLOSE_PHASES
+                                  // phases of close-ups: the calibration
 uniform float u_dot_diameter;     // pixels
 uniform float u_cell;             // object units of a level-0 cell of the point set
 uniform vec2 u_pixel_world;       // object units one pixel spans at view depth z: x + y z
@@ -68,25 +69,36 @@ float level_phase(float pixel_world) {
     return fract(log2(u_cell / pixel_world));
 }
 
+// One block of the calibration's rows, at ``phase`` (0..1 around the octave) of ``count`` phases
+// from block ``first`` on, read between the two phases either side (they wrap around).
+float phase_table(float u, float row, float tilts, float first, float count, float phase) {
+    float height = float(textureSize(t_dot_density, 0).y);
+    float at = phase * count;
+    float below = floor(at);
+    float above = mod(below + 1.0, count);
+    float lower = texture(t_dot_density, vec2(u, ((first + below) * tilts + row) / height)).r;
+    float upper = texture(t_dot_density, vec2(u, ((first + above) * tilts + row) / height)).r;
+    return mix(lower, upper, at - below);
+}
+
 // Dots per disc area (lambda = density * pi r^2) that cover ``cover`` of the area on a surface
 // at ``tilt`` (|n . view|), from the calibration measured on this very point set
-// (stipple/calibration.py). Its rows are DOT_TONE_PHASES + 1 blocks of tilts: the tables at
-// the level phases, read at the two either side of ``phase`` (they wrap around), and the one
-// over all phases, which close-ups take (``closer`` octaves past the finest cells, mixed over
-// the first octave): their copies of the set mix two phases' points.
+// (stipple/calibration.py). Its rows are blocks of tilts: DOT_TONE_PHASES tables at the level
+// phases, then DOT_CLOSE_PHASES at the phases of a close-up's blend (``closer`` octaves past
+// the finest cells; its fraction is how far the finer copy has blended in). Over the first
+// octave of close-ups the two mix: at its start the search draws what the level tables measured.
 float dots_per_area(float cover, float tilt, float phase, float closer) {
     vec2 size = vec2(textureSize(t_dot_density, 0));
-    float tilts = size.y / float(DOT_TONE_PHASES + 1);
-    float at = phase * float(DOT_TONE_PHASES);
-    float below = floor(at);
-    float above = mod(below + 1.0, float(DOT_TONE_PHASES));
+    float tilts = size.y / float(DOT_TONE_PHASES + DOT_CLOSE_PHASES);
     float u = (cover * (size.x - 1.0) + 0.5) / size.x;
     float row = tilt * (tilts - 1.0) + 0.5;
-    float lower = texture(t_dot_density, vec2(u, (below * tilts + row) / size.y)).r;
-    float upper = texture(t_dot_density, vec2(u, (above * tilts + row) / size.y)).r;
-    float overall = texture(t_dot_density,
-                            vec2(u, (float(DOT_TONE_PHASES) * tilts + row) / size.y)).r;
-    return mix(mix(lower, upper, at - below), overall, min(closer, 1.0));
+    float far = phase_table(u, row, tilts, 0.0, float(DOT_TONE_PHASES), phase);
+    if (closer <= 0.0) {
+        return far;
+    }
+    float near = phase_table(u, row, tilts, float(DOT_TONE_PHASES), float(DOT_CLOSE_PHASES),
+                             fract(closer));
+    return mix(far, near, min(closer, 1.0));
 }
 
 // The dots wanted per pixel on the page for ``shade`` at ``tilt``, on a pixel spanning
