@@ -40,7 +40,8 @@ LIGHT = 0.8        # the shade of the spacing and shape measures: 20% ink
 MOTION_SHADE = 0.7
 TONE_SIGMA = 1.5   # px, the Gaussian of the low-passed tone error and of flicker
 ZOOMS = (1.0, 0.5, 0.25, 0.125)
-CLOSE_UPS = (3.0, 5.0, 8.0, 13.0, 24.0)  # orthographic zooms past the point set's finest cells
+CLOSE_UPS = (3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 13.0, 16.0, 20.0, 24.0)  # orthographic zooms past
+# the point set's finest cells: three octaves, at several phases of the blend of copies in each
 TURN = 1.0         # degrees of azimuth between the two frames of the coherence measure
 TURN_VIEW = (20.0, 10.0)
 FLICKER_ZOOMS = tuple(0.9 * 2.0 ** (-k / 12) for k in range(13))  # an octave in 12 steps
@@ -379,6 +380,113 @@ def driver() -> dict[str, Any]:
             "lp_num_threads": os.environ.get("LP_NUM_THREADS")}
 
 
+# -- what ideal patterns score ---------------------------------------------------------------
+# Two of the targets are set against measures that depend on the dots' size and motion as much
+# as on how well they are placed. What patterns drawn in numpy with ideal placement score there
+# (no renderer: discs of SMALL_DOT drawn by their pixel centres, as the fill pass draws them)
+# says what any drawing of such dots can reach.
+
+def disc_ink(centres: np.ndarray, diameter: float, size: int) -> np.ndarray:
+    """(size, size) bool: the pixels whose centres lie within ``diameter / 2`` of a centre."""
+    ink = np.zeros((size, size), bool)
+    centres = np.asarray(centres, dtype=np.float64).reshape(-1, 2)
+    radius = diameter / 2.0
+    base = np.floor(centres).astype(np.int64)
+    reach = int(np.ceil(radius)) + 1
+    for dy in range(-reach, reach + 1):  # every pixel of a disc's box, for all discs at once
+        for dx in range(-reach, reach + 1):
+            x, y = base[:, 0] + dx, base[:, 1] + dy
+            near = ((x + 0.5 - centres[:, 0]) ** 2 + (y + 0.5 - centres[:, 1]) ** 2
+                    < radius * radius) & (x >= 0) & (x < size) & (y >= 0) & (y < size)
+            ink[y[near], x[near]] = True
+    return ink
+
+
+def blurred_paper(ink: np.ndarray) -> np.ndarray:
+    from scipy import ndimage
+    return ndimage.gaussian_filter(1.0 - ink.astype(np.float64), TONE_SIGMA)
+
+
+def ideal_lowpass(size: int = 400, margin: int = 20, draws: int = 3) -> dict[str, Any]:
+    """The low-passed tone error of SMALL_DOT discs on a hexagonal lattice (the most even
+    placement there is) and at random (Poisson) points, each spaced for ink 1 - I, over the
+    nine shades (the mean of ``draws`` lattices turned and shifted at random, each spaced for
+    the ink on its own, and of as many random patterns); and their ratio."""
+    rng = np.random.default_rng(7)
+    inside = (slice(margin, -margin), slice(margin, -margin))
+
+    def lattice(spacing: float, angle: float, shift: np.ndarray) -> np.ndarray:
+        rows = np.arange(-2, size / (spacing * 0.866) + 3)
+        points = np.array([(k * spacing + (j % 2) * spacing / 2, j * spacing * 0.866)
+                           for j in rows for k in np.arange(-2, size / spacing + 3)])
+        turn = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+        return (points - size / 2) @ turn.T + size / 2 + shift * spacing
+
+    def poisson(density: float, seed: int) -> np.ndarray:
+        draw = np.random.default_rng(seed)
+        return draw.uniform(0, size, (draw.poisson(density * size * size), 2))
+
+    def solve(make, lo: float, hi: float, ink: float, denser_up: bool) -> float:
+        for _ in range(24):  # bisection on the spacing or the density, for the ink
+            mid = 0.5 * (lo + hi)
+            more = disc_ink(make(mid), SMALL_DOT, size)[inside].mean() < ink
+            lo, hi = (mid, hi) if more == denser_up else (lo, mid)
+        return 0.5 * (lo + hi)
+
+    def error(points: np.ndarray, shade: float) -> float:
+        return float(np.abs(blurred_paper(disc_ink(points, SMALL_DOT, size))[inside]
+                            - shade).mean())
+
+    errors = {"lattice": [], "poisson": []}
+    for shade in SHADES:
+        on_lattice, at_random = [], []
+        for _ in range(draws):
+            angle, shift, seed = rng.uniform(0, np.pi), rng.uniform(0, 1, 2), int(rng.integers(1 << 30))
+            make = lambda s: lattice(s, angle, shift)  # noqa: E731
+            on_lattice.append(error(make(solve(make, 1.0, 40.0, 1.0 - shade, False)), shade))
+            make = lambda d: poisson(d, seed)  # noqa: E731
+            at_random.append(error(make(solve(make, 0.0, 1.0, 1.0 - shade, True)), shade))
+        errors["lattice"].append(float(np.mean(on_lattice)))
+        errors["poisson"].append(float(np.mean(at_random)))
+    return {**errors, "ratio": float(np.mean(errors["lattice"]) / np.mean(errors["poisson"]))}
+
+
+def ideal_flicker(size: int = SIZES["flicker"][0], count: int = 6000) -> dict[str, Any]:
+    """Plain flicker over the FLICKER_ZOOMS of a flat disc as large as the flicker measure's
+    sphere, at ink 1 - MOTION_SHADE: SMALL_DOT discs fixed to it, at progressively ranked
+    points (farthest-point order: every prefix is evenly spaced), a prefix of them in each frame
+    so that the ink stays (dots of one size, fixed to the object, none moving but with it); and
+    the first frame's dots scaled with the disc, as the paper's dots are."""
+    rng = np.random.default_rng(3)
+    candidates = rng.uniform(-1, 1, (count * 2, 2))
+    candidates = candidates[(candidates ** 2).sum(axis=1) < 1][:count]
+    order, nearest = [0], ((candidates - candidates[0]) ** 2).sum(axis=1)
+    for _ in range(count - 1):
+        index = int(np.argmax(nearest))
+        order.append(index)
+        nearest = np.minimum(nearest, ((candidates - candidates[index]) ** 2).sum(axis=1))
+    points = candidates[order]
+    centre = size / 2.0
+    radii = [0.9 * 150.0 * zoom / FLICKER_ZOOMS[0] for zoom in FLICKER_ZOOMS]
+    yy, xx = np.mgrid[0:size, 0:size] + 0.5
+    disc = ((xx - centre) ** 2 + (yy - centre) ** 2) < (radii[0] - SMALL_DOT) ** 2
+    lo, hi = 10, count
+    while hi - lo > 1:  # the first frame's dots for the ink
+        middle = (lo + hi) // 2
+        ink = disc_ink(centre + points[:middle] * radii[0], SMALL_DOT, size)[disc].mean()
+        lo, hi = (middle, hi) if ink < 1.0 - MOTION_SHADE else (lo, middle)
+
+    def flicker(frames) -> float:
+        blurred = [blurred_paper(frame) for frame in frames]
+        return float(np.mean([np.abs(b - a).mean() for a, b in zip(blurred, blurred[1:])]))
+
+    one_size = flicker([disc_ink(centre + points[:int(round(hi * (r / radii[0]) ** 2))] * r,
+                                 SMALL_DOT, size) for r in radii])
+    scaled = flicker([disc_ink(centre + points[:hi] * r, SMALL_DOT * r / radii[0], size)
+                      for r in radii])
+    return {"one_size": one_size, "scaled": scaled, "ratio": one_size / scaled}
+
+
 def measure_all() -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     from stipple.io.mesh import bunny
 
@@ -398,6 +506,8 @@ def measure_all() -> tuple[dict[str, Any], dict[str, np.ndarray]]:
             "flicker": measure_flicker(method, sphere),
         }
         prints[method.key] = print_picture(method, rabbit)
+    print("measuring ideal patterns", flush=True)
+    results["ideal"] = {"lowpass": ideal_lowpass(), "flicker": ideal_flicker()}
     return results, prints
 
 
@@ -623,6 +733,43 @@ def methods_table() -> str:
         f"| {a} | {b} |" for a, b in rows)
 
 
+def ideal_section(results, rows) -> str:
+    """What patterns with ideal placement score on the two measures set against other methods
+    (``ideal_lowpass``, ``ideal_flicker``)."""
+    ideal = results.get("ideal")
+    if not ideal:
+        return ""
+    lowpass, flicker = ideal["lowpass"], ideal["flicker"]
+    per_shade = [a / b for a, b in zip(lowpass["lattice"], lowpass["poisson"])]
+    reference = rows[REFERENCE]
+    return f"""## What ideal patterns score
+
+Two of the targets set a measure of the default against another method's, and both measures
+depend on the dots' size and on how they move as much as on how well they are placed. Patterns
+drawn in numpy with ideal placement (`ideal_lowpass` and `ideal_flicker` in the script: discs
+of {SMALL_DOT:g} px drawn by their pixel centres, as the fill pass draws them) show what any
+drawing of such dots can score there:
+
+- **Low-passed tone error.** Discs on a hexagonal lattice, the most even placement there is,
+  spaced for each of the nine shades, have {lowpass["ratio"]:.2f}× the error of discs at random
+  points (σ = {TONE_SIGMA:g} px, averaged as above). Shade by shade it runs from
+  {min(per_shade):.2f}× to {max(per_shade):.2f}×: at I = {SHADES[0]:g} the lattice scores
+  {per_shade[0]:.2f}× and at I = {SHADES[-1]:g} {per_shade[-1]:.2f}×, where lone holes or lone
+  dots blur to the same blobs however they are placed. Round + blue scores
+  {number(reference["lowpass_vs_white"], 2)}× round + white's.
+- **Flicker.** A flat disc as large as the flicker measure's sphere, shrunk over the same
+  octave in the same steps, with {SMALL_DOT:g} px dots fixed to it at evenly spaced points (a
+  prefix of a farthest-point order, shorter in each frame so that the ink stays
+  {1 - MOTION_SHADE:g}): plain flicker {flicker["one_size"]:.4f}, {flicker["ratio"]:.2f}× that of
+  the same dots scaled with the disc as the paper's are ({flicker["scaled"]:.4f}). Dots that keep
+  their size and stay on the object move across the pixels as the paper's do, and stay too
+  large for the blur to hide while the paper's shrink; so no drawing with dots of one size
+  fixed to the object reaches {TARGETS["flicker_vs_paper"][2]:g}× the paper's plain flicker
+  here, and the screen-fixed halftones, which flicker less, do not stay on the object
+  (coherence {number(rows["bayer"]["coherence"], 2)} for Bayer). Round + blue scores
+  {number(reference["flicker_vs_paper"], 2)}×."""
+
+
 def targets_table(rows) -> str:
     reference = rows[REFERENCE]
     body = []
@@ -819,6 +966,8 @@ Written by the script from the measurements:
 round + white's low-passed error and to the paper's plain flicker. The measures are taken as
 this report takes them (the scenes, sizes and shades above), which are close to but not always
 those of the tests in `tests/test_round_dots.py`: the tests decide.
+
+{ideal_section(results, rows)}
 
 ## Tone
 
