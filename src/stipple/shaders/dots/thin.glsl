@@ -16,9 +16,14 @@
 //
 // Drawn at tile resolution, ping-ponging between two tile targets, only on the tiles that hold
 // a dot (a depth test against the compaction's tile mask, dots/compact.glsl: a software
-// rasteriser skips the empty ones before shading them). Marking, before each later round, only
-// the tiles still undecided saves little (7 % of the thinning on the bunny): they lie
-// scattered, and a software rasteriser skips only whole blocks of 4 x 4 tiles.
+// rasteriser skips the empty ones before shading them). A tile with nothing left to decide
+// leaves its loop over the neighbours before the first fetch: a software rasteriser runs both
+// sides of an if for a block of 4 x 4 tiles, but leaves a loop once no tile of the block is
+// still in it, so the later rounds, in which most blocks are settled, and the last round, in
+// which most tiles hold fewer than four dots, cost it less (the thinning of the bunny at
+// 1600 x 1200 on llvmpipe: a quarter to a third less, with the same dots). Marking the tiles
+// still undecided with the depth test instead saved little (7 %): they lie scattered, and it
+// skips only whole blocks too.
 
 #include "lib/fullscreen.glsl"
 
@@ -79,15 +84,21 @@ void main() {
         reaches[i] = dot_reach(own[i]);
         met[i] = bvec2(false);
     }
-    // the longest reach fits in two tiles (passes/dots.py sizes the tiles so)
-    for (int dy = -2; dy <= 2; ++dy) {
-        for (int dx = -2; dx <= 2; ++dx) {
-            ivec2 other_tile = tile + ivec2(dx, dy);
-            uvec4 others = tile_at(other_tile);
-            for (int i = 0; i < 3; ++i) {
-                bvec2 now = meets(centres[i], reaches[i], dot_key(own[i]), others, other_tile);
-                met[i] = bvec2(met[i].x || now.x, met[i].y || now.y);
-            }
+    bool open = false;  // whether a greedy slot is still undecided
+    for (int i = 0; i < 3; ++i) {
+        open = open || (own[i] != DOT_EMPTY && dot_state(own[i]) == DOT_UNDECIDED);
+    }
+    // the 5 x 5 tiles around: the longest reach fits in two tiles (passes/dots.py sizes the
+    // tiles so)
+    for (int n = 0; n < 25; ++n) {
+        if (!open) {
+            break;  // settled: the loop a software rasteriser leaves (above)
+        }
+        ivec2 other_tile = tile + ivec2(n % 5 - 2, n / 5 - 2);
+        uvec4 others = tile_at(other_tile);
+        for (int i = 0; i < 3; ++i) {
+            bvec2 now = meets(centres[i], reaches[i], dot_key(own[i]), others, other_tile);
+            met[i] = bvec2(met[i].x || now.x, met[i].y || now.y);
         }
     }
     for (int i = 0; i < 3; ++i) {
@@ -102,12 +113,13 @@ void main() {
     }
     // the fourth: dropped near a kept dot of this or a neighbouring tile
     bool dropped = false;
-    for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-            ivec2 other_tile = tile + ivec2(dx, dy);
-            dropped = dropped || meets(dot_centre(own.w, tile), dot_reach(own.w),
-                                       dot_key(own.w), tile_at(other_tile), other_tile).x;
+    for (int n = 0; n < 9; ++n) {
+        if (own.w == DOT_EMPTY) {
+            break;  // most tiles hold fewer than four (above)
         }
+        ivec2 other_tile = tile + ivec2(n % 3 - 1, n / 3 - 1);
+        dropped = dropped || meets(dot_centre(own.w, tile), dot_reach(own.w),
+                                   dot_key(own.w), tile_at(other_tile), other_tile).x;
     }
     if (own.w != DOT_EMPTY) {
         decided.w = with_state(own.w, dropped ? DOT_DROPPED : DOT_KEPT);

@@ -93,8 +93,12 @@ float copy_share(float density, float cell, float pixel_world, out int level, ou
     // alike. The tone calibration, measured at a few scales, then holds at all. Solving
     // density = SLAB_RATIO rank_share^(2/3) (w/u)^2 for the share:
     float cells_per_pixel = cell / pixel_world;
-    float rank_share = pow(density * cells_per_pixel * cells_per_pixel / SLAB_RATIO, 1.5);
-    slab = SLAB_RATIO * cell * pow(rank_share, -1.0 / 3.0);
+    // (by square roots, not pow, which a software rasteriser computes as an exp2 of a log2 for
+    // every pixel: rank_share^(-1/3) is one over the root of its two thirds)
+    float two_thirds = density * cells_per_pixel * cells_per_pixel / SLAB_RATIO;
+    float root = sqrt(two_thirds);
+    float rank_share = two_thirds * root;
+    slab = SLAB_RATIO * cell / root;
     float cell_cubed = cell * cell * cell;
     // The densest tones would need cells under a pixel, which put several points in a pixel's
     // one record: the share is held at what cells of DOT_FINEST_PIXELS give, smoothly (the cap
