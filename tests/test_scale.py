@@ -135,6 +135,23 @@ def test_culling_the_bunnys_back_faces_leaves_its_picture_as_drawn_two_sided(vie
         assert (culled != drawn).mean() <= 1e-4
 
 
+def test_a_view_from_inside_a_solid_draws_the_faces_around_the_eye():
+    """Zoomed in past the surface (zoom 12 puts the eye inside the bunny), every face the eye
+    sees is a back face: culled, they left the picture blank. Where the eye lies inside the
+    bounding sphere they are drawn, lit as if they faced it, as on an open mesh: the picture
+    is the two-sided one, and the eye, enclosed, meets a face along every ray."""
+    import dataclasses
+
+    from stipple.io.mesh import bunny as built_in_bunny
+
+    bunny = built_in_bunny()
+    two_sided = dataclasses.replace(bunny, solid=False)
+    options = dict(size=(240, 180), zoom=12.0, tone="plain", transparent=True)
+    inside = np.asarray(stipple.render(bunny, **options))
+    assert (inside[..., 1] > 0).mean() == 1.0
+    assert np.array_equal(inside, np.asarray(stipple.render(two_sided, **options)))
+
+
 def test_a_hash_collision_never_joins_different_points(monkeypatch):
     # every position gets the same hash: only the exact comparison can tell them apart
     monkeypatch.setattr(mesh_arrays, "_packed_keys",

@@ -464,6 +464,7 @@ def viewer_and_python(page: ViewerPage, render, preset: str, overrides: dict, ca
     ("large-ortho", "stipple", {"dot_size": 6.0}, {"view": (10, 0), "projection": "ortho"}),
     ("near", "stipple", {}, {"view": (-20, 10), "zoom": 2.5}),
     ("close-up", "stipple", {}, {"view": (10, 0), "zoom": 6.0}),
+    ("inside", "stipple", {}, {"view": (0, 0), "zoom": 12.0}),
     ("object-scaled", "stipple", {"dot_scaling": "object", "dot_size": 2.0}, {"zoom": 1.6}),
     ("paper-texels", "paper", {}, {"view": (0, 0)}),
     ("screen-texels", "stipple", {"dots": "texel"}, {"view": (20, 0), "zoom": 0.6}),
@@ -471,8 +472,9 @@ def viewer_and_python(page: ViewerPage, render, preset: str, overrides: dict, ca
 ])
 def test_the_viewer_draws_the_dots_stipple_render_draws(page, name, preset, overrides, camera):
     """Round dots (the default and every preset, white noise, ssaa, large dots, a near view, a
-    close-up drawn from two copies of the point set, dots that scale with the object) and the paper's texel dots: the page's picture of the
-    bunny is stipple.render's for the same style and view."""
+    close-up drawn from two copies of the point set, a view from inside the bunny, whose back
+    faces are drawn there, dots that scale with the object) and the paper's texel dots: the
+    page's picture of the bunny is stipple.render's for the same style and view."""
     mesh = bunny()
     viewer, python = viewer_and_python(
         page, lambda preset, **kw: stipple.render(mesh, preset, **kw), preset, overrides, camera)

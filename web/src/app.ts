@@ -351,7 +351,8 @@ export class Viewer {
       if (key !== this.scenePassKey) {
         this.scenePass?.dispose();
         const buffers = this.style.flat ? (scene.flat ??= meshBuffers(flatMesh(data))) : scene.smooth!;
-        this.scenePass = new SurfacePass(buffers.geometry, this.style, buffers.order, data.encloses);
+        this.scenePass = new SurfacePass(buffers.geometry, this.style, buffers.order,
+                                         data.encloses ? { centre: data.centre, radius: data.radius } : null);
         this.scenePassKey = key;
       }
       return { pass: this.scenePass!, centre: data.centre, radius: data.radius, bounds: scene.bounds! };

@@ -42,11 +42,22 @@ class SurfacePass:
                                                offset=first * 12))
         # A surface bounding solids seen from outside shows no back faces: they are culled,
         # which on llvmpipe takes about a quarter off a frame of plain shading (the viewer
-        # does the same). Decided here, once: every picture of this pass is drawn alike.
+        # does the same), wherever the eye lies outside the bounding sphere (culls_back_faces).
         self.cull_back_faces = mesh.encloses
         self.vao = ctx.vertex_array(self.program, [(self.positions, "3f", "a_position"),
                                                    (self.normals, "3f", "a_normal")],
                                     index_buffer=self.ibo, index_element_size=4)
+
+    def culls_back_faces(self, model_view: np.ndarray) -> bool:
+        """Whether the view of ``model_view`` culls back faces: where the mesh bounds solids
+        and the eye lies outside its bounding sphere, so that only front faces can show. An
+        eye inside it (a perspective view zoomed past the surface) may look out at nothing
+        but back faces, and culled, they left the picture blank; drawn, they are lit as if
+        they faced it, as on an open mesh."""
+        if not self.cull_back_faces:
+            return False
+        eye = np.linalg.inv(model_view)[:3, 3]  # the camera in object space
+        return float(np.linalg.norm(eye - self.mesh.centre)) > float(self.mesh.radius)
 
     def draws(self, model_view: np.ndarray) -> list[tuple[int, int]]:
         """(first triangle, count) of each draw for the view, nearest cells first."""
@@ -61,7 +72,7 @@ class SurfacePass:
         draws = self.draws(framing.model_view)
         target.clear()
         ctx.enable(moderngl.DEPTH_TEST)
-        if self.cull_back_faces:
+        if self.culls_back_faces(framing.model_view):
             ctx.front_face = "ccw"
             ctx.cull_face = "back"
             ctx.enable(moderngl.CULL_FACE)

@@ -1,7 +1,7 @@
 // passes/surface_pass.py: one draw of the mesh lights it, samples the solid noise at the
 // object position and makes the stipple test (shaders/surface/surface.glsl), into the G-buffer.
 import * as THREE from "three";
-import { invert3, transpose3, upper3, type Framing } from "../camera";
+import { invert, invert3, transformPoint, transpose3, upper3, type Framing } from "../camera";
 import type { NoiseTextures } from "../noise";
 import type { MeshData } from "../scene";
 import { styleDefines, type Style } from "../schema";
@@ -108,14 +108,23 @@ export class SurfacePass {
   readonly writesViewDepth = true; // the normal target's alpha holds -z_camera
   private readonly drawable: Drawable;
 
-  // ``encloses``: the mesh bounds solids seen from outside (MeshData.encloses), so its back
-  // faces never show and are culled, as the Python surface pass does (passes/surface_pass.py)
+  // ``sphere``: where the mesh bounds solids seen from outside (MeshData.encloses), its bounding
+  // sphere: from an eye outside it the back faces never show and are culled, as the Python
+  // surface pass does (passes/surface_pass.py culls_back_faces); from inside, they are drawn
   constructor(geometry: THREE.BufferGeometry, private readonly style: Style,
-              private readonly order: ViewOrder | null = null, encloses = false) {
+              private readonly order: ViewOrder | null = null,
+              private readonly sphere: { centre: number[]; radius: number } | null = null) {
     const material = makeMaterial(SurfacePass.shader, styleDefines(style),
-                                  { depthTest: true, depthWrite: true,
-                                    side: encloses ? THREE.FrontSide : THREE.DoubleSide });
+                                  { depthTest: true, depthWrite: true, side: THREE.DoubleSide });
     this.drawable = new Drawable(geometry, material);
+  }
+
+  // passes/surface_pass.py culls_back_faces
+  private cullsBackFaces(modelView: number[]): boolean {
+    if (!this.sphere) return false;
+    const eye = transformPoint(invert(modelView), [0, 0, 0]); // the camera in object space
+    const { centre, radius } = this.sphere;
+    return Math.hypot(eye[0] - centre[0], eye[1] - centre[1], eye[2] - centre[2]) > radius;
   }
 
   get material(): THREE.RawShaderMaterial { return this.drawable.material; }
@@ -123,6 +132,8 @@ export class SurfacePass {
   render(renderer: THREE.WebGLRenderer, target: GBuffer, framing: Framing, noiseScale: number,
          noise: NoiseTextures | null): void {
     target.clear(renderer);
+    this.material.side = this.cullsBackFaces(framing.modelView) ? THREE.FrontSide
+                                                                 : THREE.DoubleSide;
     this.order?.update(framing.modelView);
     const normalMatrix = transpose3(invert3(upper3(framing.modelView)));
     setUniforms(this.material, {
