@@ -59,28 +59,10 @@ def level_phase(cell: float, pixel_world: float) -> float:
     return float(np.log2(cell / pixel_world) % 1.0)
 
 
-def close_phase(cell: float, pixel_world: float, dot_pixels: float) -> float:
-    """Where within its octave the blend of two copies of the set lies in a close-up, 0..1: the
-    fraction of ``octaves_closer`` (shaders/lib/dot_tone.glsl)."""
-    from .passes.shading import FINER_COPIES_FROM
-    from .render import densest_spacing
-
-    spacing = FINER_COPIES_FROM * densest_spacing(dot_pixels) * pixel_world
-    return float(np.log2(cell / spacing) % 1.0)
-
-
 def table_shape() -> tuple[int, int]:
     """A table's rows (PHASES blocks of the TILTS, one for each level phase, then CLOSE_PHASES
     blocks, one for each phase of a close-up's blend) and columns (the covers)."""
     return (PHASES + CLOSE_PHASES) * len(TILTS), COVER_STEPS
-
-
-def poisson_table() -> np.ndarray:
-    """[phase and tilt, cover] float32: the lambda of randomly placed discs, 1 - exp(-lambda)
-    = ink; the first guess, and what a set's calibration replaces."""
-    cover = np.linspace(0.0, 1.0, COVER_STEPS)
-    lam = -np.log(np.clip(1.0 - cover, np.exp(-LAMBDAS[-1]), 1.0))
-    return np.tile(lam.astype(np.float32), (table_shape()[0], 1))
 
 
 def constant_table(lam: float) -> np.ndarray:
@@ -117,7 +99,7 @@ def measure_ink(kind: str, seed: int, dot_pixels: float, *, size: int | None = N
     from .camera import Camera, frame
     from .metrics import ink_fraction
     from .passes.shading import pixel_world
-    from .render import SurfaceRenderer, dot_cell, resolve
+    from .render import SurfaceRenderer, dot_cell, octaves_closer, resolve
 
     # room for a few thousand dots of the densest tone: each phase's table rests on one render
     side = size or int(min(max(48 * dot_pixels, 256), 768))
@@ -142,8 +124,8 @@ def measure_ink(kind: str, seed: int, dot_pixels: float, *, size: int | None = N
 
     def phase(renderer) -> float:
         world, _ = pixel_world(renderer.gbuffer_framing.projection, renderer.render_size[1])
-        if close:
-            return close_phase(renderer.dot_cell, world, dot_pixels)
+        if close:  # how far a close-up's finer copy has blended in
+            return octaves_closer(renderer.dot_cell, world, dot_pixels) % 1.0
         return level_phase(renderer.dot_cell, world)
 
     for i, tilt in enumerate(tilts):

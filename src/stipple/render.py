@@ -165,14 +165,23 @@ def nearest_pixel_world(framing, centre: np.ndarray, radius: float, height: int)
     return base + per_depth * max(depth - radius, framing.near)
 
 
+def octaves_closer(cell: float, pixel_world: float, dot_pixels: float) -> float:
+    """How many octaves of scale a pixel spanning ``pixel_world`` is closer than level-0 cells
+    of ``cell`` suit: from FINER_COPIES_FROM of the densest spacing on (above 0), the search
+    blends in finer copies of the point set, the fraction telling how far the finer one has
+    come in (shaders/lib/dot_tone.glsl octaves_closer, unclamped)."""
+    return float(np.log2(cell / (FINER_COPIES_FROM * densest_spacing(dot_pixels)
+                                 * pixel_world)))
+
+
 def close_up(framing, centre: np.ndarray, radius: float, height: int, dot_pixels: float,
              cell: float) -> bool:
     """Whether a pixel of ``framing`` may be close enough for the search to blend in finer
-    copies of the point set (level-0 cells of ``cell`` over FINER_COPIES_FROM of the densest
-    spacing): then its close-up variant runs (DOT_FINER_COPIES, shaders/lib/dots.glsl), which
-    draws exactly the same dots wherever no pixel is."""
+    copies of the point set (octaves_closer above 0 at the nearest depth): then its close-up
+    variant runs (DOT_FINER_COPIES, shaders/lib/dots.glsl), which draws exactly the same dots
+    wherever no pixel is."""
     world = nearest_pixel_world(framing, centre, radius, height)
-    return cell > FINER_COPIES_FROM * densest_spacing(dot_pixels) * world
+    return octaves_closer(cell, world, dot_pixels) > 0.0
 
 
 def guard_pixels(dot_pixels: float, analytic: bool, room: int | None = None) -> int:

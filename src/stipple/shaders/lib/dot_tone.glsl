@@ -69,10 +69,11 @@ float level_phase(float pixel_world) {
     return fract(log2(u_cell / pixel_world));
 }
 
-// One block of the calibration's rows, at ``phase`` (0..1 around the octave) of ``count`` phases
-// from block ``first`` on, read between the two phases either side (they wrap around).
-float phase_table(float u, float row, float tilts, float first, float count, float phase) {
-    float height = float(textureSize(t_dot_density, 0).y);
+// One block of the calibration's rows (``height`` of them, ``tilts`` a phase), at ``phase``
+// (0..1 around the octave) of ``count`` phases from block ``first`` on, read between the two
+// phases either side (they wrap around).
+float phase_table(float u, float row, float height, float tilts, float first, float count,
+                  float phase) {
     float at = phase * count;
     float below = floor(at);
     float above = mod(below + 1.0, count);
@@ -92,12 +93,12 @@ float dots_per_area(float cover, float tilt, float phase, float closer) {
     float tilts = size.y / float(DOT_TONE_PHASES + DOT_CLOSE_PHASES);
     float u = (cover * (size.x - 1.0) + 0.5) / size.x;
     float row = tilt * (tilts - 1.0) + 0.5;
-    float far = phase_table(u, row, tilts, 0.0, float(DOT_TONE_PHASES), phase);
+    float far = phase_table(u, row, size.y, tilts, 0.0, float(DOT_TONE_PHASES), phase);
     if (closer <= 0.0) {
         return far;
     }
-    float near = phase_table(u, row, tilts, float(DOT_TONE_PHASES), float(DOT_CLOSE_PHASES),
-                             fract(closer));
+    float near = phase_table(u, row, size.y, tilts, float(DOT_TONE_PHASES),
+                             float(DOT_CLOSE_PHASES), fract(closer));
     return mix(far, near, min(closer, 1.0));
 }
 
