@@ -402,9 +402,9 @@ def disc_ink(centres: np.ndarray, diameter: float, size: int) -> np.ndarray:
     return ink
 
 
-def blurred_paper(ink: np.ndarray) -> np.ndarray:
-    from scipy import ndimage
-    return ndimage.gaussian_filter(1.0 - ink.astype(np.float64), TONE_SIGMA)
+def paper(ink: np.ndarray) -> np.ndarray:
+    """An ink mask as a uint8 picture (0 ink, 255 paper), as stipple.metrics takes pictures."""
+    return np.where(ink, 0, 255).astype(np.uint8)
 
 
 def ideal_lowpass(size: int = 400, margin: int = 20, draws: int = 3) -> dict[str, Any]:
@@ -412,6 +412,8 @@ def ideal_lowpass(size: int = 400, margin: int = 20, draws: int = 3) -> dict[str
     placement there is) and at random (Poisson) points, each spaced for ink 1 - I, over the
     nine shades (the mean of ``draws`` lattices turned and shifted at random, each spaced for
     the ink on its own, and of as many random patterns); and their ratio."""
+    from stipple import metrics
+
     rng = np.random.default_rng(7)
     inside = (slice(margin, -margin), slice(margin, -margin))
 
@@ -433,9 +435,12 @@ def ideal_lowpass(size: int = 400, margin: int = 20, draws: int = 3) -> dict[str
             lo, hi = (mid, hi) if more == denser_up else (lo, mid)
         return 0.5 * (lo + hi)
 
+    region = np.zeros((size, size), bool)
+    region[inside] = True
+
     def error(points: np.ndarray, shade: float) -> float:
-        return float(np.abs(blurred_paper(disc_ink(points, SMALL_DOT, size))[inside]
-                            - shade).mean())
+        return metrics.lowpass_tone_error(paper(disc_ink(points, SMALL_DOT, size)), shade,
+                                          region, sigma=TONE_SIGMA)
 
     errors = {"lattice": [], "poisson": []}
     for shade in SHADES:
@@ -457,6 +462,8 @@ def ideal_flicker(size: int = SIZES["flicker"][0], count: int = 6000) -> dict[st
     points (farthest-point order: every prefix is evenly spaced), a prefix of them in each frame
     so that the ink stays (dots of one size, fixed to the object, none moving but with it); and
     the first frame's dots scaled with the disc, as the paper's dots are."""
+    from stipple import metrics
+
     rng = np.random.default_rng(3)
     candidates = rng.uniform(-1, 1, (count * 2, 2))
     candidates = candidates[(candidates ** 2).sum(axis=1) < 1][:count]
@@ -476,9 +483,8 @@ def ideal_flicker(size: int = SIZES["flicker"][0], count: int = 6000) -> dict[st
         ink = disc_ink(centre + points[:middle] * radii[0], SMALL_DOT, size)[disc].mean()
         lo, hi = (middle, hi) if ink < 1.0 - MOTION_SHADE else (lo, middle)
 
-    def flicker(frames) -> float:
-        blurred = [blurred_paper(frame) for frame in frames]
-        return float(np.mean([np.abs(b - a).mean() for a, b in zip(blurred, blurred[1:])]))
+    def flicker(inks) -> float:
+        return metrics.flicker([paper(ink) for ink in inks], TONE_SIGMA)
 
     one_size = flicker([disc_ink(centre + points[:int(round(hi * (r / radii[0]) ** 2))] * r,
                                  SMALL_DOT, size) for r in radii])
