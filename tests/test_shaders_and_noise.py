@@ -72,6 +72,51 @@ def test_noise_is_uniform_seeded_and_inside_the_unit_interval():
         assert (values <= q).mean() == pytest.approx(q, abs=0.005)
 
 
+HASHED_NOISE_PROBE = """
+out vec4 o_value;
+uniform vec3 u_offset;  // whole periods added to every coordinate
+void main() {
+    // fragment (x, y) reads texel (x, y mod N, y / N) of an N^3 period
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    int res = int(u_noise_res);
+    vec3 texel = vec3(float(p.x), float(p.y % res), float(p.y / res));
+    o_value = vec4(solid_noise_at((texel + 0.5) / u_noise_res + u_offset));
+}
+"""
+
+
+@pytest.mark.parametrize("res,seed", [(16, 0), (16, 7), (24, 2**32 - 1)])
+def test_hashed_white_noise_is_the_texture_python_makes(gl, res, seed):
+    """The shader's white noise (hashed where it is not filtered) holds at every texel, and
+    one or more periods away, the very values ``white_noise`` gives: the linear filter's
+    texture, its CDF and the viewer's noise are made from those."""
+    from stipple.gpu.programs import BODY_START, define_lines, expand_includes, source_head
+
+    vertex = build_source("lib/fullscreen.glsl", "vertex", "desktop", {})
+    fragment = (source_head("fragment", "desktop") + define_lines({"NOISE_HASHED": True})
+                + BODY_START + expand_includes("lib/noise.glsl") + HASHED_NOISE_PROBE)
+    prog = gl.program(vertex_shader=vertex, fragment_shader=fragment)
+    target = gl.texture((res, res * res), 1, dtype="f4")
+    framebuffer = gl.framebuffer(color_attachments=[target])
+    triangle = gl.vertex_array(prog, [])
+    expected = white_noise(res, seed)  # [z, y, x]
+    expected = expected.reshape(res * res, res)  # row z * res + y, column x
+    try:
+        for offset in ((0.0, 0.0, 0.0), (-3.0, 2.0, 5.0)):
+            framebuffer.use()
+            prog["u_noise_res"].value = float(res)
+            prog["u_noise_seed"].value = seed
+            prog["u_offset"].value = offset
+            triangle.render(vertices=3)
+            values = np.frombuffer(target.read(), dtype=np.float32).reshape(res * res, res)
+            assert np.array_equal(values, expected), offset
+    finally:
+        for obj in (triangle, framebuffer, target, prog):
+            obj.release()
+    # and the seeds give different noise
+    assert not np.array_equal(white_noise(res, seed), white_noise(res, seed ^ 1))
+
+
 def test_trilinear_sample_matches_texels_at_their_centres():
     volume = white_noise(8, 1)
     centres = (np.array([[2, 3, 4], [7, 0, 1]]) + 0.5) / 8  # (x, y, z)

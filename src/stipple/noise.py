@@ -1,13 +1,16 @@
 """Solid noise textures (paper section 3.1-3.2) for texel dots: seeded, cached, uploaded once
 per context.
 
-``white``: independent uniform values in (0, 1), as in the paper. ``blue``: the same levels,
-arranged so that neighbouring texels differ (spectrally shaped: repeatedly high-pass filtered
-and re-ranked into uniform levels), which spreads the texels a tone inks evenly. Either way the
-values are quantised to 256 levels (k + 0.5) / 256 and stored as 8-bit texels: the stipple
-test's ink fraction stays within 1/512 of exact, and an 8-bit fetch is the cheapest a software
-rasteriser does. The shader maps the fetched k / 255 back to (k + 0.5) / 256 (``lib/noise.glsl``).
-Blue textures take seconds to make at the larger sizes, so they are cached on disk.
+``white``: independent uniform values in (0, 1), as in the paper: a hash of each texel's index
+and the seed (``white_levels``), which the shader computes in place of a fetch where the noise
+is not filtered (lib/noise.glsl NOISE_HASHED); the texture holds the same levels for linear
+filtering. ``blue``: the same levels, arranged so that neighbouring texels differ (spectrally
+shaped: repeatedly high-pass filtered and re-ranked into uniform levels), which spreads the
+texels a tone inks evenly. Either way the values are quantised to 256 levels (k + 0.5) / 256
+and stored as 8-bit texels: the stipple test's ink fraction stays within 1/512 of exact, and
+an 8-bit fetch is the cheapest fetch a software rasteriser does. The shader maps the fetched
+k / 255 back to (k + 0.5) / 256 (``lib/noise.glsl``). Blue textures take seconds to make at
+the larger sizes, so they are cached on disk.
 """
 
 from __future__ import annotations
@@ -49,6 +52,34 @@ def _blue_levels(res: int, rng: np.random.Generator) -> np.ndarray:
     return _uniform_levels(values)
 
 
+SEED_MIX = (0x9E3779B9, 0x85EBCA6B, 0xC2B2AE35)  # each axis's multiple of the seed
+
+
+def pcg3d(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """The first output of the pcg3d hash (Jarzynski and Olano 2020) of uint32 arrays, as
+    lib/noise.glsl computes it."""
+    with np.errstate(over="ignore"):
+        v = [(np.asarray(a, dtype=np.uint32) * np.uint32(1664525) + np.uint32(1013904223))
+             for a in (x, y, z)]
+        for round_index in range(2):
+            v[0] = v[0] + v[1] * v[2]
+            v[1] = v[1] + v[2] * v[0]
+            v[2] = v[2] + v[0] * v[1]
+            if round_index == 0:
+                v = [a ^ (a >> np.uint32(16)) for a in v]
+    return v[0]
+
+
+def white_levels(res: int, seed: int) -> np.ndarray:
+    """White noise levels, indexed [z, y, x]: the top 8 bits of a hash of each texel's index
+    and the seed, which the shader computes in place of a fetch (lib/noise.glsl NOISE_HASHED)."""
+    z, y, x = np.meshgrid(*(np.arange(res, dtype=np.uint32),) * 3, indexing="ij")
+    with np.errstate(over="ignore"):
+        mixed = [np.uint32(seed) * np.uint32(m) for m in SEED_MIX]
+        hashed = pcg3d(x + mixed[0], y + mixed[1], z + mixed[2])
+    return (hashed >> np.uint32(24)).astype(np.uint8)
+
+
 @lru_cache(maxsize=4)
 def noise_levels(res: int, seed: int, kind: str = "white") -> np.ndarray:
     """An ``res``³ uint8 array of uniform levels 0..255, indexed [z, y, x]: independent
@@ -56,8 +87,7 @@ def noise_levels(res: int, seed: int, kind: str = "white") -> np.ndarray:
     if kind not in KINDS:
         raise ValueError(f"unknown noise {kind!r}")
     if kind == "white":
-        rng = np.random.default_rng([seed, res])
-        return rng.integers(0, LEVELS, size=(res, res, res), dtype=np.uint8)
+        return white_levels(res, seed)
     from .pointset import cache_folder, write_cache
 
     path = cache_folder() / f"noise-blue-v{BLUE_VERSION}-{res}-{seed}.npy"

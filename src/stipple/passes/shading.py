@@ -32,6 +32,12 @@ def round_dots(style: Style) -> bool:
     return style.dots == "round" and style.tone != "plain"
 
 
+def noise_hashed(style: Style) -> bool:
+    """Whether texel dots read white noise unfiltered, which the shader computes from a hash
+    instead of fetching it (lib/noise.glsl NOISE_HASHED)."""
+    return style.dots == "texel" and style.noise == "white" and style.noise_filter != "linear"
+
+
 # The defines of style_defines that lib/dot_tone.glsl reads: the dot passes get them too.
 TONE_DEFINES = ("DOT_FINEST_PIXELS", "DOT_DENSEST_SPACING", "DOT_FINER_FROM", "DOT_TONE_PHASES",
                 "DOT_CLOSE_PHASES")
@@ -57,6 +63,7 @@ def style_defines(style: Style) -> dict[str, object]:
                          and style.noise_scale is None and style.tone != "plain"),
         "GAMMA_LIGHTING": style.lighting == "gamma",
         "NOISE_LINEAR": style.noise_filter == "linear",
+        "NOISE_HASHED": noise_hashed(style),
         "TONE_PLAIN": style.tone == "plain",
         "TONE_THREE": style.tone == "three-tone",
         "VERTEX_SHADING": style.shading == "vertex",
@@ -78,15 +85,20 @@ def lighting_uniforms(style: Style, light=None) -> dict[str, object]:
 
 
 def bind_noise(ctx, prog, style: Style, noise_scale: float) -> None:
-    """Bind the style's noise texture (and the CDF table for linear filtering) to ``prog``."""
+    """Bind the style's noise texture (and the CDF table for linear filtering) to ``prog``, or
+    where the shader hashes white noise, its seed."""
+    values = {"u_noise_scale": noise_scale, "u_noise_seed": style.seed,
+              # anti-aliasing (lib/stipple.glsl): texels per period, disc radius in periods
+              "u_noise_res": float(style.noise_res),
+              "u_aa_radius": style.aa_radius / style.noise_res}
+    if noise_hashed(style):  # no texture to bind
+        set_uniforms(prog, values)
+        return
     linear = style.noise_filter == "linear"
     noise, cdf = noise_textures(ctx, style.noise_res, style.seed, linear, style.noise)
     noise.use(units.NOISE)
     noise_sampler(ctx, linear).use(units.NOISE)
-    values = {"t_noise": units.NOISE, "u_noise_scale": noise_scale,
-              # anti-aliasing (lib/stipple.glsl): texels per period, disc radius in periods
-              "u_noise_res": float(style.noise_res),
-              "u_aa_radius": style.aa_radius / style.noise_res}
+    values["t_noise"] = units.NOISE
     if cdf is not None:
         cdf.use(units.NOISE_CDF)
         values.update(t_noise_cdf=units.NOISE_CDF, u_noise_cdf_size=float(cdf.width))

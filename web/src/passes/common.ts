@@ -92,7 +92,7 @@ export function noiseUniforms(style: Style, noise: NoiseTextures | null, noiseSc
   if (!noise) return {};
   const res = style.noise_res as number;
   return {
-    t_noise: noise.noise, u_noise_scale: noiseScale,
+    t_noise: noise.noise, u_noise_scale: noiseScale, u_noise_seed: style.seed,
     u_noise_res: res, u_aa_radius: (style.aa_radius as number) / res,
     t_noise_cdf: noise.cdf, u_noise_cdf_size: noise.cdfSize,
   };

@@ -17,9 +17,44 @@ vec3 noise_coord(vec3 object_pos) {
     return object_pos * u_noise_scale;
 }
 
+#if defined NOISE_HASHED
+// White noise without filtering: each texel's level is a hash of its index and the seed
+// (stipple/noise.py white_levels makes the same levels, for the texture of linear filtering,
+// the viewer and the tests), which a software rasteriser computes in less time than it
+// fetches a texel (the bench's `stipple` mode, the paper's texel test: docs/bench/).
+uniform uint u_noise_seed;
+
+// pcg3d (Jarzynski and Olano 2020, "Hash Functions for GPU Rendering"): a linear congruential
+// step, then two rounds that mix each input with the product of the other two, an xor-shift
+// between them.
+uvec3 pcg3d(uvec3 v) {
+    v = v * 1664525u + 1013904223u;
+    v.x += v.y * v.z;
+    v.y += v.z * v.x;
+    v.z += v.x * v.y;
+    v ^= v >> 16u;
+    v.x += v.y * v.z;
+    v.y += v.z * v.x;
+    v.z += v.x * v.y;
+    return v;
+}
+
+// The level 0..255 of the texel holding ``coord`` (in periods), repeating as the texture does.
+uint white_level(vec3 coord) {
+    vec3 texel = floor(coord * u_noise_res);
+    texel -= u_noise_res * floor(texel / u_noise_res);
+    uvec3 key = uvec3(texel) + u_noise_seed * uvec3(0x9E3779B9u, 0x85EBCA6Bu, 0xC2B2AE35u);
+    return pcg3d(key).x >> 24u;
+}
+#endif
+
 float solid_noise_at(vec3 coord) {
+#if defined NOISE_HASHED
+    float value = (float(white_level(coord)) + 0.5) / 256.0;
+#else
     // 8-bit texel k reads as k / 255; the noise value it stands for is (k + 0.5) / 256.
     float value = texture(t_noise, coord).r * (255.0 / 256.0) + (0.5 / 256.0);
+#endif
 #if defined NOISE_LINEAR
     float u = (value * (u_noise_cdf_size - 1.0) + 0.5) / u_noise_cdf_size;
     value = texture(t_noise_cdf, vec2(u, 0.5)).r;

@@ -91,8 +91,8 @@ float analytic_paper(vec3 coord, float shade) {
     // overlapped texel's test weighted by its overlap. fwidth of the texel coordinate is the
     // pixel's footprint; along each axis the share beyond the nearer texel boundary is
     // clamp(0.5 - distance / footprint, 0, 0.5). The two axes with the largest shares are
-    // filtered (bilinearly in the test results: four fetches); the third, mostly the one along
-    // the normal, stays sharp.
+    // filtered (bilinearly in the test results: four noise values); the third, mostly the one
+    // along the normal, stays sharp.
     vec3 texel = coord * u_noise_res;
     vec3 footprint = max(fwidth(texel), vec3(1.0e-6));
     vec3 f = fract(texel);
