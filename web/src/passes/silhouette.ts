@@ -56,6 +56,9 @@ export class SilhouettePass {
   // from the G-buffer's ``normal`` and view depth.
   render(renderer: THREE.WebGLRenderer, target: THREE.WebGLRenderTarget, normal: THREE.Texture,
          framing: Framing, box: [number, number, number, number] | null): void {
+    // black lines replace what is under them, unblended (silhouette_pass.py render)
+    this.drawable.material.blending = (this.style.line_darkness as number) >= 1
+      ? THREE.NoBlending : THREE.CustomBlending;
     target.scissorTest = box !== null;
     if (box) target.scissor.set(...box);
     setUniforms(this.drawable.material, {
