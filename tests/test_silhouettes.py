@@ -220,6 +220,34 @@ def test_line_darkness():
     assert none.min() == 1.0
 
 
+@pytest.mark.parametrize("style", ["stipple", "paper"])
+def test_black_lines_drawn_unblended_are_what_the_blend_draws(style):
+    """Black lines skip the blend that darkens by a line's darkness (silhouette_pass.py): they
+    must leave every pixel, dots, paper and coverage alike, as the blend does, which a hair
+    under black still takes (its grey rounds to black in 8 bits); grey lines still blend."""
+    from stipple.io.mesh import bunny
+
+    options = dict(size=(320, 240), style=style, silhouettes=True, transparent=True)
+    black = np.asarray(stipple.render(bunny(), **options))
+    blended = np.asarray(stipple.render(bunny(), line_darkness=0.9999, **options))
+    assert np.array_equal(black, blended)
+    # and the lines are lines: a few pixels made black, the rest as drawn without them
+    bare = np.asarray(stipple.render(bunny(), **{**options, "silhouettes": False}))
+    lines = np.any(black != bare, axis=-1)
+    assert 0.002 < lines.mean() < 0.05
+    assert (black[lines][:, 0] == 0).all()
+    # grey lines darken what is under them: ink stays ink, paper turns grey (where the lines
+    # are, from the continuous shade, which no line leaves as it was)
+    shaded = [np.asarray(stipple.render(bunny(), tone="plain", **{**options, "silhouettes": on}))
+              for on in (True, False)]
+    lines = np.any(shaded[0] != shaded[1], axis=-1)
+    grey = np.asarray(stipple.render(bunny(), line_darkness=0.5, **options))
+    under = bare[..., 0][lines]
+    assert (under == 0).sum() > 20 and (under == 255).sum() > 20
+    assert (grey[..., 0][lines][under == 0] == 0).all()
+    assert np.abs(grey[..., 0][lines][under == 255].astype(int) - 128).max() <= 1
+
+
 def test_lines_on_a_transparent_background_cover_their_pixels():
     paper, mask = render_rgba(sphere_mesh(), size=(256, 256), silhouettes=True, **WHITE)
     bare, bare_mask = render_rgba(sphere_mesh(), size=(256, 256), **WHITE)
