@@ -1,5 +1,6 @@
 // passes/silhouette_pass.py: edges from the normal and view depth of the G-buffer
-// (post/silhouette.glsl), darkening the colour target in place, by blending, where lines are.
+// (post/silhouette.glsl), darkening the colour target in place, by blending, where lines are
+// (black lines unblended: the same pixels).
 import * as THREE from "three";
 import type { Framing, Mat4 } from "../camera";
 import type { Style } from "../schema";

@@ -5,7 +5,9 @@
 // It draws into the colour target itself, with blending, and only where there is a line:
 //   colour *= 1 - darkness   (blend DST_COLOR, ZERO: the output is the factor)
 //   coverage = max(coverage, line)   (blend ONE, ONE_MINUS_SRC_ALPHA)
-// so pixels off the lines cost neither a colour fetch nor a write.
+// so pixels off the lines cost neither a colour fetch nor a write. Black lines (darkness 1)
+// are drawn unblended: the output, (0, 0, 0, 1), is what the blend would leave, and the
+// target is not read back (passes/silhouette_pass.py).
 
 #include "lib/fullscreen.glsl"
 
