@@ -109,8 +109,23 @@ def round_passes_table() -> str | None:
             f"{passes[stage]['median_ms']:.1f}" if stage in passes else "–" for stage in stages)
             + " |")
     return ("\n".join(lines) + "\n\nEach pass timed on its own, `finish()` after it; "
-            "`dots_search` is the search of the point set, once a pixel the scene drew.\n\n"
-            + provenance([report]) + "\n")
+            "`dots_search` is the search of the point set, once a pixel the scene drew."
+            + pass_floor_text(case) + "\n\n" + provenance([report]) + "\n")
+
+
+def pass_floor_text(case: dict) -> str:
+    """What the round dots' two full-resolution passes cost beyond the least any such pass
+    costs here (the bench's ``pass_floor``), and what two such floors are of plain shading."""
+    floor, modes = case.get("pass_floor"), case["modes"]
+    if floor is None or "round" not in modes:
+        return ""
+    passes, least = modes["round"]["passes"], floor["median_ms"]
+    return (f" A pass that only reads one texel of the scene's colour and writes it, drawn as "
+            f"the search and the fill are (the JSON's `pass_floor`), takes {least:.1f} ms: "
+            f"beyond it the search spends {passes['dots_search']['median_ms'] - least:.1f} ms "
+            f"and the fill {passes['dots_fill']['median_ms'] - least:.1f} ms on their own "
+            f"work, and the two floors alone come to {2 * least / modes['plain']['median_ms']:.2f}"
+            f"× plain shading's frame.")
 
 
 def volume_table() -> str | None:

@@ -478,3 +478,44 @@ def test_bad_round_dot_options_are_one_line_errors(tmp_path, flags):
     assert result.returncode == 2, result.stderr
     assert result.stderr.count("\n") == 1 and result.stderr.startswith("error: ")
     assert not output.exists()
+
+
+# -- the benchmark's pass floor ----------------------------------------------------------------
+
+def test_the_bench_pass_floor_copies_the_scene_where_it_drew_and_clears_the_rest(gl):
+    """``stipple bench`` reports the dot passes beside the floor of a full-resolution pass
+    (Renderer.pass_floor): it must do the pixel work the search and the fill do, no more and
+    no less, or their times less its would not be their own work. So it reads and writes
+    every pixel the scene drew, and only those, and the rest is the cleared target; a style
+    without round dots has none."""
+    from stipple.camera import Camera
+    from stipple.io.mesh import bunny
+    from stipple.render import MeshScene, resolve
+
+    size = (160, 120)
+    style, camera = resolve(None, Camera(size=size))
+    with MeshScene(bunny()).renderer(style, camera) as renderer:
+        renderer.draw()
+        gbuffer = renderer.gbuffer
+        width, height = renderer.render_size  # the frame and the guard band around it
+        normal = np.frombuffer(gbuffer.normal.read(),
+                               np.float32 if gbuffer.normal.dtype == "f4" else np.float16)
+        drawn = normal.reshape(height, width, 4)[..., 3] != 0  # the view depth, 0 on paper
+        # paper given a colour of its own, which a pass drawn there too would copy
+        scene = np.frombuffer(gbuffer.colour.read(), np.uint8).reshape(height, width, 4).copy()
+        scene[~drawn] = 7
+        gbuffer.colour.write(scene.tobytes())
+        run, megapixels = renderer.pass_floor()
+        run()
+        renderer.finish()
+        copied = np.frombuffer(renderer.post.dots.records.read(), np.uint8)
+    copied = copied.reshape(height, width, 4)
+    assert 0.1 < drawn.mean() < 0.9
+    assert np.array_equal(copied[drawn], scene[drawn])
+    assert not copied[~drawn].any()
+    assert drawn.sum() / 1e6 <= megapixels <= width * height / 1e6
+
+    plain, camera = resolve("paper", Camera(size=size))
+    with MeshScene(bunny()).renderer(plain, camera) as renderer:
+        renderer.draw()
+        assert renderer.pass_floor() is None

@@ -154,6 +154,28 @@ def time_passes(renderers: dict[str, Renderer], repeat: int) -> dict[str, dict]:
     return out
 
 
+class _PassFloor:
+    """The round dots' pass floor (Renderer.pass_floor) as time_passes times a mode: timed in
+    the same rounds as the passes it is the floor of, after the mode it borrows has drawn."""
+
+    def __init__(self, renderer: Renderer):
+        self.renderer = renderer
+        run, megapixels = renderer.pass_floor()
+        self._passes = [("pass_floor", run, megapixels)]
+
+    def passes(self):
+        return self._passes
+
+    def finish(self) -> None:
+        self.renderer.finish()
+
+
+# What the pass floor is, for the JSON beside its time.
+PASS_FLOOR = ("a full-resolution pass that reads one texel of the scene's colour and writes it, "
+              "drawn as dots_search and dots_fill are (target cleared, depth test where the "
+              "scene drew, the object's box): the fixed cost of such a pass on this driver")
+
+
 def dense_mesh() -> MeshData:
     import trimesh
     sphere = trimesh.creation.icosphere(subdivisions=DENSE_SUBDIVISIONS)
@@ -197,7 +219,10 @@ def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int,
                     raise
                 skipped[mode] = str(exc)
         samples = time_interleaved(renderers, repeat, progress)
-        passes = time_passes(renderers, max(3, repeat // 3))
+        timed = dict(renderers)
+        if "round" in renderers:  # the floor after the mode whose targets it draws on
+            timed["round-floor"] = _PassFloor(renderers["round"])
+        passes = time_passes(timed, max(3, repeat // 3))
         extra = time_readback(renderers["stipple"], max(3, repeat // 3))
     finally:
         for renderer in renderers.values():
@@ -207,6 +232,8 @@ def bench_surface(mesh, name: str, size: tuple[int, int], repeat: int,
         entry["passes"] = passes[mode]
     result = {"mesh": name, "triangles": mesh.triangle_count, "modes": report,
               "targets": check_targets(name, report), **extra}
+    if "round-floor" in passes:
+        result["pass_floor"] = {**passes["round-floor"]["pass_floor"], "what": PASS_FLOOR}
     if skipped:
         result["skipped"] = skipped
     return result

@@ -429,6 +429,16 @@ class Renderer(abc.ABC):
         the benchmark times them one by one."""
         return self._stages
 
+    def pass_floor(self) -> tuple[Callable[[], None], float] | None:
+        """The benchmark's floor of a full-resolution pass in this view (passes/dots.py
+        render_floor), to run after a draw: (run it, megapixels it writes), or None for a style
+        without round dots."""
+        dots = self.post.dots
+        if dots is None:
+            return None
+        box = self.screen_box(margin=1)
+        return (lambda: dots.render_floor(self.gbuffer, box)), _megapixels(box, self.render_size)
+
     @cached_property
     def _stages(self) -> list[tuple[str, Callable[[], None], float]]:
         # made on the first draw of a view; set_camera drops it

@@ -118,6 +118,7 @@ class DotPasses:
         self.result = self.ping  # the tiles the fill reads: where the last round wrote
         self.fill_defines = {**defines, "AA_ANALYTIC": analytic, "FULLSCREEN_FAR": True}
         self.ids = None  # read_ids' target, made on first use
+        self.floor = None  # render_floor's program, made on first use
 
     def tile_box(self, box: tuple[int, int, int, int] | None) -> tuple[int, int, int, int]:
         """The texels of the tiles holding the pixels of ``box`` (x, y, width, height), one
@@ -264,6 +265,16 @@ class DotPasses:
         """The picture, drawn only where the scene drew; dots end at the outline."""
         self._draw_depth_tested(self.fill, self.fill_target(gbuffer), gbuffer, box,
                                 (1.0, 1.0, 1.0, 0.0), {})
+
+    def render_floor(self, gbuffer: GBuffer, box=None) -> None:
+        """The benchmark's pass floor (shaders/post/pass_floor.glsl): a pass that only copies
+        the scene's colour, drawn as the search and the fill are, into the search's records
+        (which the next search writes again). Made on first use: a render never pays for it."""
+        if self.floor is None:
+            self.floor = program(self.ctx, "post/pass_floor.glsl", {"FULLSCREEN_FAR": True})
+            self.triangles[id(self.floor)] = FullscreenTriangle(self.ctx, self.floor)
+        self._draw_depth_tested(self.floor, self.fill_target(gbuffer, self.records, "search"),
+                                gbuffer, box, (0.0, 0.0, 0.0, 0.0), {})
 
     def finished(self, gbuffer: GBuffer) -> Picture:
         """The picture with the G-buffer's geometry, for the silhouettes and resolves."""
